@@ -1,0 +1,1058 @@
+//! Scenario files: one car, a terrain, a start and a control timeline, in TOML.
+//!
+//! The format is a public contract (see `docs/scenario.md`); unknown fields are errors, and every
+//! error names the line and column where there is one, and the field. One parser serves the
+//! runner, the tests, the benchmarks, the figures and the game.
+
+use crate::ground::{Heightfield, Plane, Surface, SurfaceKind, Terrain};
+use crate::settings::{Controls, Model, VehicleSettings, PRESETS};
+use crate::vehicle::{euler_angles, Vehicle, HASH_SEED};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use toml::Spanned;
+
+/// A scenario file that could not be used: where, which field, and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioError {
+    /// The file, when known (set by [`Scenario::load`]).
+    pub file: Option<String>,
+    /// 1-based line and column, when the error has a place in the file.
+    pub line: Option<(usize, usize)>,
+    /// The field, as `section.key` (e.g. `vehicle.mass`, `controls[2].t`), when there is one.
+    pub field: Option<String>,
+    pub message: String,
+}
+
+impl core::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        if let Some(file) = &self.file {
+            write!(f, "{file}")?;
+            if let Some((l, c)) = self.line {
+                write!(f, ":{l}:{c}")?;
+            }
+            write!(f, ": ")?;
+        } else if let Some((l, c)) = self.line {
+            write!(f, "line {l}, column {c}: ")?;
+        }
+        if let Some(field) = &self.field {
+            write!(f, "`{field}`: ")?;
+        }
+        // One line, always.
+        write!(f, "{}", self.message.replace('\n', " "))
+    }
+}
+impl std::error::Error for ScenarioError {}
+
+/// Where the car starts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Initial {
+    /// (m); the car is placed resting on the ground under (x, z); y is not used.
+    pub position: [f64; 3],
+    /// Yaw about +Y (degrees); 0 faces +Z, 90 faces +X.
+    pub heading_deg: f64,
+    /// Speed along the heading (m/s).
+    pub speed: f64,
+}
+
+/// Controls that hold from time `t` (s) until the next point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlPoint {
+    pub t: f64,
+    pub controls: Controls,
+}
+
+/// A parsed, validated scenario.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Fixed step (s), in (0, 0.1].
+    pub dt: f64,
+    /// Simulated time (s), in [0, 3600].
+    pub duration: f64,
+    pub model: Model,
+    pub settings: VehicleSettings,
+    pub terrain: Terrain,
+    pub initial: Initial,
+    /// Ascending in `t`, the first at t = 0 (empty: all controls zero).
+    pub controls: Vec<ControlPoint>,
+}
+
+/// One step of a run, as the runner writes it (see `docs/scenario.md` for the CSV).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub position: [f64; 3],
+    pub yaw: f64,
+    pub pitch: f64,
+    pub roll: f64,
+    pub velocity: [f64; 3],
+    pub speed: f64,
+    pub yaw_rate: f64,
+    pub lat_speed: f64,
+    pub contact: [bool; 4],
+    pub load: [f64; 4],
+    pub sliding: [bool; 4],
+}
+
+/// The CSV header, in column order.
+pub fn csv_header() -> String {
+    let mut h = String::from("t,x,y,z,yaw,pitch,roll,vx,vy,vz,speed,yaw_rate,lat_speed");
+    for i in 0..4 {
+        h.push_str(&format!(",w{i}_contact,w{i}_load,w{i}_sliding"));
+    }
+    h
+}
+
+impl Sample {
+    /// Read the car's state after a step.
+    pub fn of(v: &Vehicle) -> Sample {
+        let b = v.body();
+        let (yaw, pitch, roll) = euler_angles(b.orientation);
+        let (left, up, _) = b.axes_ws();
+        let tl = v.telemetry();
+        Sample {
+            t: v.state().time,
+            position: b.position_ws.to_array(),
+            yaw,
+            pitch,
+            roll,
+            velocity: b.velocity_ws.to_array(),
+            speed: b.velocity_ws.length(),
+            yaw_rate: b.angular_velocity_ws.dot(up),
+            lat_speed: b.velocity_ws.dot(left),
+            contact: tl.map(|w| w.in_contact),
+            load: tl.map(|w| w.load),
+            sliding: tl.map(|w| w.sliding),
+        }
+    }
+
+    /// One CSV row (no newline), numbers in Rust's shortest round-trip form.
+    pub fn csv_row(&self) -> String {
+        let p = self.position;
+        let v = self.velocity;
+        let mut r = format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.t,
+            p[0],
+            p[1],
+            p[2],
+            self.yaw,
+            self.pitch,
+            self.roll,
+            v[0],
+            v[1],
+            v[2],
+            self.speed,
+            self.yaw_rate,
+            self.lat_speed
+        );
+        for i in 0..4 {
+            r.push_str(&format!(
+                ",{},{},{}",
+                self.contact[i] as u8, self.load[i], self.sliding[i] as u8
+            ));
+        }
+        r
+    }
+}
+
+/// What a whole run did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    pub steps: u64,
+    pub final_sample: Sample,
+    /// Path length of the centre of mass (m).
+    pub distance: f64,
+    /// Largest |lat_speed| over the run (m/s).
+    pub max_lat_speed: f64,
+    /// FNV-1a 64 of the bit patterns of the whole state at the start and after every step.
+    pub hash: u64,
+}
+
+impl Scenario {
+    /// Read and validate a scenario file.
+    pub fn load(path: &std::path::Path) -> Result<Scenario, ScenarioError> {
+        let name = path.display().to_string();
+        let with_file = |mut e: ScenarioError| {
+            e.file = Some(name.clone());
+            e
+        };
+        let bytes = std::fs::read(path).map_err(|e| {
+            with_file(ScenarioError {
+                file: None,
+                line: None,
+                field: None,
+                message: format!("cannot read the file: {e}"),
+            })
+        })?;
+        let src = String::from_utf8(bytes).map_err(|e| {
+            with_file(ScenarioError {
+                file: None,
+                line: None,
+                field: None,
+                message: format!(
+                    "not a text file: invalid UTF-8 at byte {}",
+                    e.utf8_error().valid_up_to()
+                ),
+            })
+        })?;
+        Scenario::parse(&src).map_err(with_file)
+    }
+
+    /// Parse and validate scenario text.
+    pub fn parse(src: &str) -> Result<Scenario, ScenarioError> {
+        let raw: RawScenario = toml::from_str(src).map_err(|e| toml_error(src, &e))?;
+        let cx = Cx { src };
+        let dt = cx.number(&raw.dt, "dt", |v| v > 0.0 && v <= 0.1, "in (0, 0.1] (s)")?;
+        let duration = cx.number(
+            &raw.duration,
+            "duration",
+            |v| (0.0..=3600.0).contains(&v),
+            "in [0, 3600] (s)",
+        )?;
+        if duration / dt > 1e8 {
+            return Err(cx.err(
+                raw.duration.span(),
+                "duration",
+                format!("duration / dt = {} steps: at most 1e8", duration / dt),
+            ));
+        }
+        let model = match &raw.model {
+            None => Model::Default,
+            Some(m) => Model::from_name(m.get_ref()).ok_or_else(|| {
+                cx.err(
+                    m.span(),
+                    "model",
+                    format!(
+                        "unknown model \"{}\": expected one of {}",
+                        m.get_ref(),
+                        Model::ALL.map(|m| format!("\"{}\"", m.name())).join(", ")
+                    ),
+                )
+            })?,
+        };
+        let settings = cx.vehicle(raw.vehicle.unwrap_or_default())?;
+        let terrain = cx.terrain(raw.terrain)?;
+        let initial = cx.initial(raw.initial)?;
+        let controls = cx.controls(raw.controls)?;
+        Ok(Scenario {
+            dt,
+            duration,
+            model,
+            settings,
+            terrain,
+            initial,
+            controls,
+        })
+    }
+
+    /// Number of steps: duration / dt, rounded to the nearest whole step.
+    pub fn steps(&self) -> u64 {
+        libm::round(self.duration / self.dt) as u64
+    }
+
+    /// The controls in force at time `t` (s): the last point with `t_i ≤ t` (1 ns tolerance).
+    pub fn controls_at(&self, t: f64) -> Controls {
+        let k = self.controls.partition_point(|p| p.t <= t + 1e-9);
+        if k == 0 {
+            Controls::default()
+        } else {
+            self.controls[k - 1].controls
+        }
+    }
+
+    /// The car, placed at the start.
+    pub fn vehicle(&self) -> Result<Vehicle, ScenarioError> {
+        let err = |field: &str, message: String| ScenarioError {
+            file: None,
+            line: None,
+            field: Some(field.into()),
+            message,
+        };
+        let mut v = Vehicle::new(self.settings.clone(), self.model)
+            .map_err(|e| err(&format!("vehicle.{}", e.field), e.to_string()))?;
+        let p = self.initial.position;
+        v.place(
+            &self.terrain,
+            p[0],
+            p[2],
+            self.initial.heading_deg.to_radians(),
+            self.initial.speed,
+        )
+        .map_err(|e| err("initial.position", e.to_string()))?;
+        Ok(v)
+    }
+
+    /// Run the whole scenario, calling `each` after every step.
+    pub fn run(&self, mut each: impl FnMut(&Vehicle)) -> Result<RunSummary, ScenarioError> {
+        let mut v = self.vehicle()?;
+        let mut hash = HASH_SEED;
+        v.state().hash_into(&mut hash);
+        let steps = self.steps();
+        let mut distance = 0.0;
+        let mut max_lat: f64 = 0.0;
+        let mut last = v.body().position_ws;
+        for k in 0..steps {
+            let c = self.controls_at(k as f64 * self.dt);
+            v.step(&self.terrain, &c, self.dt)
+                .map_err(|e| ScenarioError {
+                    file: None,
+                    line: None,
+                    field: None,
+                    message: format!("step {k}: {e}"),
+                })?;
+            v.state().hash_into(&mut hash);
+            let p = v.body().position_ws;
+            distance += (p - last).length();
+            last = p;
+            let (left, _, _) = v.body().axes_ws();
+            max_lat = max_lat.max(libm::fabs(v.body().velocity_ws.dot(left)));
+            each(&v);
+        }
+        Ok(RunSummary {
+            steps,
+            final_sample: Sample::of(&v),
+            distance,
+            max_lat_speed: max_lat,
+            hash,
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parsing
+
+type Table = BTreeMap<Spanned<String>, Spanned<toml::Value>>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScenario {
+    dt: Spanned<f64>,
+    duration: Spanned<f64>,
+    model: Option<Spanned<String>>,
+    vehicle: Option<Table>,
+    terrain: Option<Table>,
+    initial: Option<RawInitial>,
+    #[serde(default)]
+    controls: Vec<RawControl>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInitial {
+    position: Option<Spanned<[f64; 3]>>,
+    heading_deg: Option<Spanned<f64>>,
+    speed: Option<Spanned<f64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawControl {
+    t: Spanned<f64>,
+    throttle: Option<Spanned<f64>>,
+    brake: Option<Spanned<f64>>,
+    steer: Option<Spanned<f64>>,
+    handbrake: Option<bool>,
+    reverse: Option<bool>,
+}
+
+fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(src.len());
+    let before = &src.as_bytes()[..offset];
+    let line = before.iter().filter(|b| **b == b'\n').count() + 1;
+    let col = offset
+        - before
+            .iter()
+            .rposition(|b| *b == b'\n')
+            .map_or(0, |p| p + 1)
+        + 1;
+    (line, col)
+}
+
+/// A TOML or serde error, on one line, with its place and (from the source line) its field.
+fn toml_error(src: &str, e: &toml::de::Error) -> ScenarioError {
+    let line = e.span().map(|s| line_col(src, s.start));
+    let field = e.span().and_then(|s| {
+        let start = src[..s.start.min(src.len())]
+            .rfind('\n')
+            .map_or(0, |p| p + 1);
+        let text = src[start..].lines().next().unwrap_or("");
+        let key = text.split('=').next()?.trim();
+        let ok = !key.is_empty()
+            && text.contains('=')
+            && key
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+        ok.then(|| key.to_string())
+    });
+    ScenarioError {
+        file: None,
+        line,
+        field,
+        message: e.message().to_string(),
+    }
+}
+
+struct Cx<'a> {
+    src: &'a str,
+}
+
+impl Cx<'_> {
+    fn err(&self, span: std::ops::Range<usize>, field: &str, message: String) -> ScenarioError {
+        ScenarioError {
+            file: None,
+            line: Some(line_col(self.src, span.start)),
+            field: Some(field.to_string()),
+            message,
+        }
+    }
+
+    fn number(
+        &self,
+        v: &Spanned<f64>,
+        field: &str,
+        ok: impl Fn(f64) -> bool,
+        expected: &str,
+    ) -> Result<f64, ScenarioError> {
+        let x = *v.get_ref();
+        if x.is_finite() && ok(x) {
+            Ok(x)
+        } else {
+            Err(self.err(
+                v.span(),
+                field,
+                format!("{x} is out of range: must be {expected}"),
+            ))
+        }
+    }
+
+    fn vehicle(&self, table: Table) -> Result<VehicleSettings, ScenarioError> {
+        let mut base = VehicleSettings::bmw320i();
+        let mut user = Vec::new();
+        for (k, v) in table {
+            if k.get_ref() == "preset" {
+                let name = v.get_ref().as_str().unwrap_or("");
+                base = VehicleSettings::preset(name).ok_or_else(|| {
+                    self.err(
+                        v.span(),
+                        "vehicle.preset",
+                        format!(
+                            "unknown preset {}: expected one of {}",
+                            v.get_ref(),
+                            PRESETS.map(|p| format!("\"{p}\"")).join(", ")
+                        ),
+                    )
+                })?;
+            } else {
+                user.push((k, v));
+            }
+        }
+        let base_table = toml::Table::try_from(&base).expect("settings serialise to TOML");
+        let mut merged = base_table.clone();
+        for (k, v) in &user {
+            let key = k.get_ref();
+            if !base_table.contains_key(key) {
+                return Err(self.err(
+                    k.span(),
+                    &format!("vehicle.{key}"),
+                    "unknown vehicle setting (see docs/scenario.md for the list)".into(),
+                ));
+            }
+            // Check this one value's type alone, so the error names it.
+            let mut one = base_table.clone();
+            one.insert(key.clone(), v.get_ref().clone());
+            if let Err(e) = VehicleSettings::deserialize(toml::Value::Table(one)) {
+                return Err(self.err(v.span(), &format!("vehicle.{key}"), e.message().to_string()));
+            }
+            merged.insert(key.clone(), v.get_ref().clone());
+        }
+        let settings = VehicleSettings::deserialize(toml::Value::Table(merged)).map_err(|e| {
+            ScenarioError {
+                file: None,
+                line: None,
+                field: Some("vehicle".into()),
+                message: e.message().to_string(),
+            }
+        })?;
+        settings.validate().map_err(|e| {
+            let base_field = e.field.split('[').next().unwrap_or(e.field);
+            let span = user
+                .iter()
+                .find(|(k, _)| k.get_ref() == base_field)
+                .map(|(_, v)| v.span());
+            let message = format!("{} is out of range: must be {}", e.value, e.expected);
+            match span {
+                Some(s) => self.err(s, &format!("vehicle.{}", e.field), message),
+                None => ScenarioError {
+                    file: None,
+                    line: None,
+                    field: Some(format!("vehicle.{}", e.field)),
+                    message,
+                },
+            }
+        })?;
+        Ok(settings)
+    }
+
+    fn terrain(&self, table: Option<Table>) -> Result<Terrain, ScenarioError> {
+        let Some(table) = table else {
+            return Ok(Terrain::Plane(Plane::flat()));
+        };
+        let mut f = Fields {
+            cx: self,
+            map: table,
+            used: Vec::new(),
+        };
+        let kind = f.string("kind", Some("plane"))?;
+        let surface = f.surface()?;
+        let terrain = match kind.as_str() {
+            "plane" => {
+                let slope = f.num(
+                    "slope_deg",
+                    Some(0.0),
+                    |v| (0.0..90.0).contains(&v),
+                    "in [0, 90) (degrees)",
+                )?;
+                Terrain::Plane(Plane::new(slope.to_radians(), surface))
+            }
+            "slope" => {
+                let slope = f.num(
+                    "slope_deg",
+                    Some(0.0),
+                    |v| (0.0..90.0).contains(&v),
+                    "in [0, 90) (degrees)",
+                )?;
+                let size = f.num(
+                    "size",
+                    Some(200.0),
+                    |v| v > 0.0 && v <= 10_000.0,
+                    "in (0, 10000] (m)",
+                )?;
+                let cell = f.cell()?;
+                Terrain::Heightfield(f.hf(Heightfield::slope(
+                    size,
+                    cell,
+                    slope.to_radians(),
+                    surface,
+                ))?)
+            }
+            "banked-curve" => {
+                let radius = f.num(
+                    "radius",
+                    Some(40.0),
+                    |v| v > 1.0 && v <= 2000.0,
+                    "in (1, 2000] (m)",
+                )?;
+                let width = f.num(
+                    "width",
+                    Some(12.0),
+                    |v| v > 0.0 && v <= 100.0,
+                    "in (0, 100] (m)",
+                )?;
+                let bank = f.num(
+                    "bank_deg",
+                    Some(10.0),
+                    |v| (-45.0..=45.0).contains(&v),
+                    "in [-45, 45] (degrees)",
+                )?;
+                let slope = f.num(
+                    "slope_deg",
+                    Some(0.0),
+                    |v| (0.0..45.0).contains(&v),
+                    "in [0, 45) (degrees)",
+                )?;
+                let cell = f.cell()?;
+                Terrain::Heightfield(f.hf(Heightfield::banked_curve(
+                    radius,
+                    width,
+                    bank.to_radians(),
+                    slope.to_radians(),
+                    cell,
+                ))?)
+            }
+            "bumpy-road" => {
+                let length = f.num(
+                    "length",
+                    Some(200.0),
+                    |v| v > 0.0 && v <= 10_000.0,
+                    "in (0, 10000] (m)",
+                )?;
+                let width = f.num(
+                    "width",
+                    Some(12.0),
+                    |v| v > 2.0 && v <= 100.0,
+                    "in (2, 100] (m)",
+                )?;
+                let h = f.num(
+                    "bump_height",
+                    Some(0.08),
+                    |v| (0.0..=2.0).contains(&v),
+                    "in [0, 2] (m)",
+                )?;
+                let bl = f.num(
+                    "bump_length",
+                    Some(1.5),
+                    |v| v > 0.0 && v <= 100.0,
+                    "in (0, 100] (m)",
+                )?;
+                let sp = f.num(
+                    "spacing",
+                    Some(6.0),
+                    |v| v > 0.0 && v <= 1000.0,
+                    "in (0, 1000] (m)",
+                )?;
+                let cell = f.num(
+                    "cell",
+                    Some(0.1),
+                    |v| v >= 0.01 && v <= 10.0,
+                    "in [0.01, 10] (m)",
+                )?;
+                Terrain::Heightfield(f.hf(Heightfield::bumpy_road(length, width, h, bl, sp, cell))?)
+            }
+            "curb" => {
+                let width = f.num(
+                    "width",
+                    Some(20.0),
+                    |v| v > 0.0 && v <= 1000.0,
+                    "in (0, 1000] (m)",
+                )?;
+                let length = f.num(
+                    "length",
+                    Some(200.0),
+                    |v| v > 0.0 && v <= 10_000.0,
+                    "in (0, 10000] (m)",
+                )?;
+                let z0 = f.num(
+                    "z0",
+                    Some(50.0),
+                    |v| (-10.0..=10_000.0).contains(&v),
+                    "in [-10, 10000] (m)",
+                )?;
+                let depth = f.num(
+                    "depth",
+                    Some(0.3),
+                    |v| v > 0.0 && v <= 100.0,
+                    "in (0, 100] (m)",
+                )?;
+                let height = f.num(
+                    "height",
+                    Some(0.1),
+                    |v| (-2.0..=2.0).contains(&v),
+                    "in [-2, 2] (m)",
+                )?;
+                let cell = f.num(
+                    "cell",
+                    Some(0.05),
+                    |v| v >= 0.01 && v <= 10.0,
+                    "in [0.01, 10] (m)",
+                )?;
+                Terrain::Heightfield(
+                    f.hf(Heightfield::curb(width, length, z0, depth, height, cell))?,
+                )
+            }
+            "heightfield" => {
+                let nx = f.num(
+                    "nx",
+                    None,
+                    |v| v >= 2.0 && v <= 4096.0 && v.fract() == 0.0,
+                    "a whole number in [2, 4096]",
+                )? as usize;
+                let nz = f.num(
+                    "nz",
+                    None,
+                    |v| v >= 2.0 && v <= 4096.0 && v.fract() == 0.0,
+                    "a whole number in [2, 4096]",
+                )? as usize;
+                let cell = f.num("cell", None, |v| v > 0.0 && v <= 1000.0, "in (0, 1000] (m)")?;
+                let origin = f.pair("origin", [0.0, 0.0])?;
+                let (heights, span) = f.heights("heights", nx * nz)?;
+                let hf = Heightfield::from_fn(
+                    nx,
+                    nz,
+                    cell,
+                    (origin[0], origin[1]),
+                    |x, z| {
+                        let i = libm::round((x - origin[0]) / cell) as usize;
+                        let j = libm::round((z - origin[1]) / cell) as usize;
+                        heights[j * nx + i]
+                    },
+                    |_, _| surface,
+                )
+                .map_err(|e| self.err(span, "terrain.heights", e.0))?;
+                Terrain::Heightfield(hf)
+            }
+            other => {
+                let span = f.span_of("kind");
+                return Err(self.err(span, "terrain.kind", format!(
+                    "unknown terrain kind \"{other}\": expected one of \"plane\", \"slope\", \"banked-curve\", \"bumpy-road\", \"curb\", \"heightfield\""
+                )));
+            }
+        };
+        f.finish()?;
+        Ok(terrain)
+    }
+
+    fn initial(&self, raw: Option<RawInitial>) -> Result<Initial, ScenarioError> {
+        let mut out = Initial {
+            position: [0.0; 3],
+            heading_deg: 0.0,
+            speed: 0.0,
+        };
+        let Some(raw) = raw else { return Ok(out) };
+        if let Some(p) = raw.position {
+            for x in p.get_ref() {
+                if !(x.is_finite() && x.abs() <= 1e6) {
+                    return Err(self.err(
+                        p.span(),
+                        "initial.position",
+                        format!("{x} is out of range: each coordinate must be in [-1e6, 1e6] (m)"),
+                    ));
+                }
+            }
+            out.position = *p.get_ref();
+        }
+        if let Some(h) = raw.heading_deg {
+            out.heading_deg = self.number(
+                &h,
+                "initial.heading_deg",
+                |v| v.abs() <= 3600.0,
+                "in [-3600, 3600] (degrees)",
+            )?;
+        }
+        if let Some(s) = raw.speed {
+            out.speed = self.number(
+                &s,
+                "initial.speed",
+                |v| v.abs() <= 300.0,
+                "in [-300, 300] (m/s)",
+            )?;
+        }
+        Ok(out)
+    }
+
+    fn controls(&self, raw: Vec<RawControl>) -> Result<Vec<ControlPoint>, ScenarioError> {
+        let mut out: Vec<ControlPoint> = Vec::with_capacity(raw.len());
+        for (i, c) in raw.into_iter().enumerate() {
+            let name = |k: &str| format!("controls[{i}].{k}");
+            let t = self.number(&c.t, &name("t"), |v| v >= 0.0, ">= 0 (s)")?;
+            if i == 0 && t != 0.0 {
+                return Err(self.err(
+                    c.t.span(),
+                    &name("t"),
+                    format!("{t}: the first control point must be at t = 0"),
+                ));
+            }
+            if let Some(prev) = out.last() {
+                if t <= prev.t {
+                    return Err(self.err(c.t.span(), &name("t"), format!(
+                        "{t} is not after the previous point's t = {}: control points must be in ascending t",
+                        prev.t
+                    )));
+                }
+            }
+            let unit = |v: &Option<Spanned<f64>>, k: &str| -> Result<f64, ScenarioError> {
+                v.as_ref().map_or(Ok(0.0), |v| {
+                    self.number(v, &name(k), |x| (0.0..=1.0).contains(&x), "in [0, 1]")
+                })
+            };
+            let throttle = unit(&c.throttle, "throttle")?;
+            let brake = unit(&c.brake, "brake")?;
+            let steer = c.steer.as_ref().map_or(Ok(0.0), |v| {
+                self.number(
+                    v,
+                    &name("steer"),
+                    |x| x.abs() <= 1.5707963267948966,
+                    "in [-pi/2, pi/2] (rad; the car clamps it to its max_steer)",
+                )
+            })?;
+            out.push(ControlPoint {
+                t,
+                controls: Controls {
+                    throttle,
+                    brake,
+                    steer,
+                    handbrake: c.handbrake.unwrap_or(false),
+                    reverse: c.reverse.unwrap_or(false),
+                },
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// Typed access to a table's keys that remembers which were used, so leftovers are errors.
+struct Fields<'a, 'b> {
+    cx: &'b Cx<'a>,
+    map: Table,
+    used: Vec<String>,
+}
+
+impl Fields<'_, '_> {
+    fn get(&mut self, key: &str) -> Option<&Spanned<toml::Value>> {
+        self.used.push(key.to_string());
+        self.map
+            .iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map(|(_, v)| v)
+    }
+
+    fn span_of(&self, key: &str) -> std::ops::Range<usize> {
+        self.map
+            .iter()
+            .find(|(k, _)| k.get_ref() == key)
+            .map_or(0..0, |(_, v)| v.span())
+    }
+
+    fn type_err(&self, v: &Spanned<toml::Value>, key: &str, expected: &str) -> ScenarioError {
+        self.cx.err(
+            v.span(),
+            &format!("terrain.{key}"),
+            format!(
+                "invalid type: {} {}, expected {expected}",
+                v.get_ref().type_str(),
+                v.get_ref()
+            ),
+        )
+    }
+
+    fn string(&mut self, key: &str, default: Option<&str>) -> Result<String, ScenarioError> {
+        match self.get(key).cloned() {
+            Some(v) => v
+                .get_ref()
+                .as_str()
+                .map(str::to_string)
+                .ok_or_else(|| self.type_err(&v, key, "a string")),
+            None => default.map(str::to_string).ok_or_else(|| self.missing(key)),
+        }
+    }
+
+    fn missing(&self, key: &str) -> ScenarioError {
+        ScenarioError {
+            file: None,
+            line: None,
+            field: Some(format!("terrain.{key}")),
+            message: "missing field".into(),
+        }
+    }
+
+    fn num(
+        &mut self,
+        key: &str,
+        default: Option<f64>,
+        ok: impl Fn(f64) -> bool,
+        expected: &str,
+    ) -> Result<f64, ScenarioError> {
+        let Some(v) = self.get(key).cloned() else {
+            return default.ok_or_else(|| self.missing(key));
+        };
+        let x = match v.get_ref() {
+            toml::Value::Float(x) => *x,
+            toml::Value::Integer(i) => *i as f64,
+            _ => return Err(self.type_err(&v, key, "a number")),
+        };
+        if x.is_finite() && ok(x) {
+            Ok(x)
+        } else {
+            Err(self.cx.err(
+                v.span(),
+                &format!("terrain.{key}"),
+                format!("{x} is out of range: must be {expected}"),
+            ))
+        }
+    }
+
+    fn cell(&mut self) -> Result<f64, ScenarioError> {
+        self.num(
+            "cell",
+            Some(1.0),
+            |v| (0.05..=100.0).contains(&v),
+            "in [0.05, 100] (m)",
+        )
+    }
+
+    fn pair(&mut self, key: &str, default: [f64; 2]) -> Result<[f64; 2], ScenarioError> {
+        let Some(v) = self.get(key).cloned() else {
+            return Ok(default);
+        };
+        let nums: Option<Vec<f64>> = v.get_ref().as_array().map(|a| {
+            a.iter()
+                .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                .collect()
+        });
+        match nums {
+            Some(n) if n.len() == 2 && n.iter().all(|x| x.is_finite()) => Ok([n[0], n[1]]),
+            _ => Err(self.type_err(&v, key, "an array of two finite numbers [x, z] (m)")),
+        }
+    }
+
+    fn heights(
+        &mut self,
+        key: &str,
+        n: usize,
+    ) -> Result<(Vec<f64>, std::ops::Range<usize>), ScenarioError> {
+        let Some(v) = self.get(key).cloned() else {
+            return Err(self.missing(key));
+        };
+        let arr = v
+            .get_ref()
+            .as_array()
+            .ok_or_else(|| self.type_err(&v, key, "an array of numbers"))?;
+        let mut out = Vec::with_capacity(arr.len());
+        for x in arr {
+            match x.as_float().or(x.as_integer().map(|i| i as f64)) {
+                Some(h) if h.is_finite() && h.abs() <= 1e5 => out.push(h),
+                _ => {
+                    return Err(self.cx.err(
+                        v.span(),
+                        &format!("terrain.{key}"),
+                        format!("{x} is not a finite height in [-1e5, 1e5] (m)"),
+                    ))
+                }
+            }
+        }
+        if out.len() != n {
+            return Err(self.cx.err(
+                v.span(),
+                &format!("terrain.{key}"),
+                format!("has {} heights: expected nx * nz = {n}", out.len()),
+            ));
+        }
+        Ok((out, v.span()))
+    }
+
+    fn surface(&mut self) -> Result<Surface, ScenarioError> {
+        let name = self.string("surface", Some("asphalt"))?;
+        let kind = SurfaceKind::deserialize(toml::Value::String(name.clone())).map_err(|_| {
+            self.cx.err(self.span_of("surface"), "terrain.surface", format!(
+                "unknown surface \"{name}\": expected one of \"asphalt\", \"concrete\", \"gravel\", \"grass\", \"sand\", \"ice\""
+            ))
+        })?;
+        let mut s = kind.surface();
+        if self.map.iter().any(|(k, _)| k.get_ref() == "friction") {
+            s.friction = self.num("friction", None, |v| (0.0..=5.0).contains(&v), "in [0, 5]")?;
+        }
+        self.used.push("friction".into());
+        Ok(s)
+    }
+
+    fn hf(
+        &self,
+        r: Result<Heightfield, crate::ground::HeightfieldError>,
+    ) -> Result<Heightfield, ScenarioError> {
+        r.map_err(|e| ScenarioError {
+            file: None,
+            line: None,
+            field: Some("terrain".into()),
+            message: e.0,
+        })
+    }
+
+    fn finish(&self) -> Result<(), ScenarioError> {
+        for (k, _) in &self.map {
+            if !self.used.iter().any(|u| u == k.get_ref()) {
+                return Err(self.cx.err(
+                    k.span(),
+                    &format!("terrain.{}", k.get_ref()),
+                    format!(
+                        "unknown field for this terrain kind (known: {})",
+                        self.used.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = "dt = 0.01\nduration = 1.0\n";
+
+    fn err(src: &str) -> ScenarioError {
+        Scenario::parse(src).expect_err(src)
+    }
+
+    #[test]
+    fn the_issue_example_parses() {
+        let s = Scenario::parse(
+            r#"dt = 0.008333333
+duration = 10.0
+model = "default"
+[vehicle]
+preset = "bmw320i"
+mu_max = 1.0
+v_theta = 60.0
+[terrain]
+kind = "plane"
+slope_deg = 0.0
+[initial]
+position = [0.0, 0.0, 0.0]
+heading_deg = 0.0
+speed = 0.0
+[[controls]]
+t = 0.0
+throttle = 0.0
+brake = 0.0
+steer = 0.0
+handbrake = false
+"#,
+        )
+        .unwrap();
+        assert_eq!(s.steps(), 1200);
+        assert_eq!(s.model, Model::Default);
+    }
+
+    #[test]
+    fn errors_name_line_column_and_field() {
+        let e = err(&format!("{MIN}[vehicle]\nmass = -3.0\n"));
+        assert_eq!(e.field.as_deref(), Some("vehicle.mass"));
+        assert_eq!(e.line, Some((4, 8)));
+        let e = err(&format!("{MIN}bogus = 1\n"));
+        assert!(e.message.contains("unknown field `bogus`"), "{e}");
+        assert_eq!(e.line.map(|l| l.0), Some(3));
+        let e = err(&format!("{MIN}[vehicle]\nmass = \"heavy\"\n"));
+        assert_eq!(e.field.as_deref(), Some("vehicle.mass"));
+        let e = err(&format!("{MIN}[vehicle]\nwarp = 9\n"));
+        assert_eq!(e.field.as_deref(), Some("vehicle.warp"));
+        let e = err(&format!(
+            "{MIN}[terrain]\nkind = \"plane\"\nslope_deg = 95\n"
+        ));
+        assert_eq!(e.field.as_deref(), Some("terrain.slope_deg"));
+        let e = err(&format!("{MIN}[terrain]\nkind = \"plane\"\nradius = 5\n"));
+        assert_eq!(e.field.as_deref(), Some("terrain.radius"));
+        let e = err(&format!("{MIN}[[controls]]\nt = 0.0\nthrottle = nan\n"));
+        assert_eq!(e.field.as_deref(), Some("controls[0].throttle"));
+        let e = err(&format!(
+            "{MIN}[[controls]]\nt = 0.0\n[[controls]]\nt = 0.0\n"
+        ));
+        assert_eq!(e.field.as_deref(), Some("controls[1].t"));
+        let e = err(&format!("{MIN}[[controls]]\nt = 1.0\n"));
+        assert_eq!(e.field.as_deref(), Some("controls[0].t"));
+        let e = err("dt = 0.5\nduration = 1\n");
+        assert_eq!(e.field.as_deref(), Some("dt"));
+        let e = err("");
+        assert!(e.message.contains("missing field"), "{e}");
+        let e = err("dt = [\n");
+        assert!(e.line.is_some(), "{e}");
+        let e = err(&format!("{MIN}model = \"magic\"\n"));
+        assert_eq!(e.field.as_deref(), Some("model"));
+        for e in [
+            err(&format!("{MIN}[vehicle]\nmass = -3.0\n")),
+            err("dt = [\n"),
+        ] {
+            assert!(!e.to_string().contains('\n'));
+        }
+    }
+
+    #[test]
+    fn controls_are_piecewise_constant() {
+        let s = Scenario::parse(&format!(
+            "{MIN}[[controls]]\nt = 0\nthrottle = 1\n[[controls]]\nt = 0.5\nsteer = 0.1\n"
+        ))
+        .unwrap();
+        assert_eq!(s.controls_at(0.49).throttle, 1.0);
+        assert_eq!(s.controls_at(0.5).throttle, 0.0);
+        assert_eq!(s.controls_at(0.5).steer, 0.1);
+    }
+}

@@ -1,0 +1,112 @@
+//! Snapshots as bytes: a versioned, checksummed little-endian image of a [`VehicleState`].
+//!
+//! Layout: magic `b"WWS1"`, then every number of the state in [`VehicleState::visit`] order
+//! as f64 bit patterns, then an FNV-1a 64 checksum of everything before it. A truncated,
+//! extended or corrupted buffer is an error, never a panic.
+
+use crate::vehicle::{VehicleState, HASH_SEED};
+
+const MAGIC: &[u8; 4] = b"WWS1";
+
+/// Why bytes could not be read back as a snapshot.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SnapshotError {
+    /// The buffer does not start with the snapshot magic `WWS1`.
+    BadMagic,
+    /// The buffer has `got` bytes where a snapshot has `expected`.
+    BadLength { got: usize, expected: usize },
+    /// The checksum does not match: the bytes were changed.
+    BadChecksum,
+    /// A number that a state cannot hold (NaN, or a mass or inertia ≤ 0).
+    BadValue,
+}
+
+impl core::fmt::Display for SnapshotError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SnapshotError::BadMagic => write!(f, "not a wallwheel snapshot (bad magic)"),
+            SnapshotError::BadLength { got, expected } => {
+                write!(f, "snapshot is {got} bytes, expected {expected}")
+            }
+            SnapshotError::BadChecksum => write!(f, "snapshot checksum mismatch (corrupted)"),
+            SnapshotError::BadValue => write!(f, "snapshot holds an invalid number"),
+        }
+    }
+}
+impl std::error::Error for SnapshotError {}
+
+fn fnv(bytes: &[u8]) -> u64 {
+    let mut h = HASH_SEED;
+    for &b in bytes {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+fn count() -> usize {
+    let mut s = crate::vehicle::VehicleState {
+        body: crate::body::RigidBody::new(1.0, crate::math::Vec3::new(1.0, 1.0, 1.0)),
+        steer: 0.0,
+        time: 0.0,
+        wheels: Default::default(),
+    };
+    let mut n = 0;
+    s.visit(&mut |_| n += 1);
+    n
+}
+
+impl VehicleState {
+    /// The snapshot as bytes.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut out = MAGIC.to_vec();
+        let mut s = *self;
+        s.visit(&mut |v| out.extend_from_slice(&v.to_bits().to_le_bytes()));
+        let sum = fnv(&out);
+        out.extend_from_slice(&sum.to_le_bytes());
+        out
+    }
+
+    /// Read a snapshot written by [`VehicleState::to_bytes`].
+    pub fn from_bytes(bytes: &[u8]) -> Result<VehicleState, SnapshotError> {
+        let expected = 4 + 8 * count() + 8;
+        if bytes.len() < 4 || &bytes[..4] != MAGIC {
+            return Err(SnapshotError::BadMagic);
+        }
+        if bytes.len() != expected {
+            return Err(SnapshotError::BadLength {
+                got: bytes.len(),
+                expected,
+            });
+        }
+        let (body, sum) = bytes.split_at(expected - 8);
+        if fnv(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
+            return Err(SnapshotError::BadChecksum);
+        }
+        let mut s = VehicleState {
+            body: crate::body::RigidBody::new(1.0, crate::math::Vec3::new(1.0, 1.0, 1.0)),
+            steer: 0.0,
+            time: 0.0,
+            wheels: Default::default(),
+        };
+        let mut k = 4;
+        let mut ok = true;
+        s.visit(&mut |v| {
+            *v = f64::from_bits(u64::from_le_bytes(
+                bytes[k..k + 8].try_into().expect("8 bytes"),
+            ));
+            ok &= v.is_finite();
+            k += 8;
+        });
+        let b = &s.body;
+        if !ok
+            || !(b.mass > 0.0
+                && b.inertia_vs.x > 0.0
+                && b.inertia_vs.y > 0.0
+                && b.inertia_vs.z > 0.0)
+        {
+            return Err(SnapshotError::BadValue);
+        }
+        Ok(s)
+    }
+}

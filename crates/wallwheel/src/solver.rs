@@ -1,0 +1,133 @@
+//! Velocity constraints on the car body: one row per direction, solved by sequential impulses.
+//!
+//! A row at world offset `r` from the centre of mass along unit `n` has relative velocity
+//! `Ċ = v·n + ω·(r × n)` and effective mass `m_eff = 1/(n·K n)` (eq. 4, corrected sign). The
+//! body is the only dynamic body (the ground is static, its K is zero), so a row stores just
+//! what applying an impulse needs: `n`, `r × n`, and `I_w⁻¹ (r × n)`.
+
+use crate::body::RigidBody;
+use crate::math::{Mat3, Vec3};
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Row {
+    pub n: Vec3,
+    pub rn: Vec3,
+    pub angular: Vec3,
+    /// `1 / (n·K n)` (kg).
+    pub mass: f64,
+    /// `n·K n` (1/kg).
+    pub inv_mass: f64,
+}
+
+impl Row {
+    pub fn new(body: &RigidBody, inv_inertia_ws: &Mat3, point_ws: Vec3, n: Vec3) -> Row {
+        let rn = (point_ws - body.position_ws).cross(n);
+        let angular = inv_inertia_ws.mul_vec(rn);
+        let inv_mass = 1.0 / body.mass + rn.dot(angular);
+        Row {
+            n,
+            rn,
+            angular,
+            mass: 1.0 / inv_mass,
+            inv_mass,
+        }
+    }
+
+    /// The point's velocity along the row (m/s).
+    #[inline]
+    pub fn velocity(&self, body: &RigidBody) -> f64 {
+        body.velocity_ws.dot(self.n) + body.angular_velocity_ws.dot(self.rn)
+    }
+
+    /// Apply impulse `lambda` (N·s) along the row.
+    #[inline]
+    pub fn apply(&self, body: &mut RigidBody, lambda: f64) {
+        body.velocity_ws += self.n * (lambda / body.mass);
+        body.angular_velocity_ws += self.angular * lambda;
+    }
+}
+
+/// Softness of a contact that corrects penetration (Box2D v3's `b2Softness`): a stiff, heavily
+/// damped spring of `hertz` and damping ratio `zeta`, expressed relative to the row's mass so
+/// that it behaves the same for any mass.
+#[derive(Clone, Copy, Debug)]
+pub struct Softness {
+    pub bias_rate: f64,
+    pub mass_scale: f64,
+    pub impulse_scale: f64,
+}
+
+impl Softness {
+    pub fn new(hertz: f64, zeta: f64, dt: f64) -> Softness {
+        let omega = 2.0 * core::f64::consts::PI * hertz;
+        let a1 = 2.0 * zeta + dt * omega;
+        let a2 = dt * omega * a1;
+        let a3 = 1.0 / (1.0 + a2);
+        Softness {
+            bias_rate: omega / a1,
+            mass_scale: a2 * a3,
+            impulse_scale: a3,
+        }
+    }
+}
+
+/// Largest speed (m/s) at which contacts push a penetrating body out.
+pub const MAX_PUSHOUT: f64 = 3.0;
+
+/// One iteration of a non-penetration row (eq. 3 with ε = 0 against static ground), with
+/// separation `sep` (m, negative when penetrating) and accumulated impulse `acc` (N·s, ≥ 0).
+/// A positive separation is speculative: the row only stops the body closing the gap in this
+/// step. Returns the new accumulated impulse.
+pub fn solve_contact(
+    row: &Row,
+    body: &mut RigidBody,
+    sep: f64,
+    soft: &Softness,
+    dt: f64,
+    acc: f64,
+) -> f64 {
+    let vn = row.velocity(body);
+    let (bias, mass_scale, impulse_scale) = if sep > 0.0 {
+        (sep / dt, 1.0, 0.0)
+    } else {
+        let b = soft.bias_rate * sep;
+        (
+            if b > -MAX_PUSHOUT { b } else { -MAX_PUSHOUT },
+            soft.mass_scale,
+            soft.impulse_scale,
+        )
+    };
+    let delta = -row.mass * mass_scale * (vn + bias) - impulse_scale * acc;
+    let new = (acc + delta).max(0.0);
+    row.apply(body, new - acc);
+    new
+}
+
+/// An implicit spring-damper along a row (stiffness `k` N/m, damping `c` N·s/m), pushing only:
+/// with position error `c_err = s − L0` (m, negative when compressed) the converged impulse is
+/// `λ = −dt (k (C + dt Ċ₂) + c Ċ₂)` with `Ċ₂` the velocity after the impulse (implicit Euler,
+/// stable at any step). Per iteration (Catto's soft constraint with physical k and c):
+/// `Δλ = −(Ċ + bias + γ λ) / (n·Kn + γ)`, `γ = 1/(dt (dt k + c))`, `bias = k C / (dt k + c)`.
+#[derive(Clone, Copy, Debug)]
+pub struct Spring {
+    pub gamma: f64,
+    pub bias: f64,
+}
+
+impl Spring {
+    pub fn new(k: f64, c: f64, c_err: f64, dt: f64) -> Spring {
+        let h = dt * (dt * k + c);
+        Spring {
+            gamma: 1.0 / h,
+            bias: k * c_err / (dt * k + c),
+        }
+    }
+
+    pub fn solve(&self, row: &Row, body: &mut RigidBody, acc: f64) -> f64 {
+        let vn = row.velocity(body);
+        let delta = -(vn + self.bias + self.gamma * acc) / (row.inv_mass + self.gamma);
+        let new = (acc + delta).max(0.0);
+        row.apply(body, new - acc);
+        new
+    }
+}

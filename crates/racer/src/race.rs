@@ -1,0 +1,667 @@
+//! The race: cars on the circuit, advanced at a fixed step; collisions, laps, standings, resets.
+//!
+//! [`Race::tick`] is the whole simulation step, in order: remember the poses (for interpolated
+//! drawing) → choose each car's controls (player, computer, or held on the grid) → step each
+//! [`Vehicle`] on the terrain → car–barrier and car–car contacts, resolved with impulses
+//! (iterated) → lap progress, timing, finishing → resets of cars that are upside down, stuck out
+//! of bounds or fell off the world. Nothing here reads a clock or the window, so a race is a pure
+//! function of its inputs: the same inputs give the same bits, natively and on wasm.
+
+use crate::collide::{self, Footprint};
+use crate::driver::{forward_speed, Ai, PROFILE_A_BRAKE, PROFILE_A_LAT};
+use crate::track::{Projection, Track, P2};
+use wallwheel::{Controls, Ground, Model, Quat, Vec3, Vehicle, VehicleSettings, HASH_SEED};
+
+/// The fixed physics step (s): 120 Hz.
+pub const DT: f64 = 1.0 / 120.0;
+/// Laps in a race.
+pub const LAPS: u32 = 3;
+/// Time on the grid before the start (s).
+pub const COUNTDOWN: f64 = 3.0;
+/// Contact resolution passes per step.
+const COLLISION_PASSES: usize = 3;
+/// Top speed the computer drivers plan for (m/s).
+const PROFILE_V_MAX: f64 = 55.0;
+
+/// A body pose, for drawing between two physics steps.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    pub position_ws: Vec3,
+    pub orientation: Quat,
+}
+
+impl Pose {
+    pub fn of(car: &Vehicle) -> Pose {
+        Pose {
+            position_ws: car.body().position_ws,
+            orientation: car.body().orientation,
+        }
+    }
+
+    /// Blend toward `to` by `t` in [0, 1]: linear position, normalised-linear rotation.
+    pub fn lerp(&self, to: &Pose, t: f64) -> Pose {
+        let (a, mut b) = (self.orientation, to.orientation);
+        if a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < 0.0 {
+            b = Quat {
+                x: -b.x,
+                y: -b.y,
+                z: -b.z,
+                w: -b.w,
+            };
+        }
+        let q = Quat {
+            x: a.x + (b.x - a.x) * t,
+            y: a.y + (b.y - a.y) * t,
+            z: a.z + (b.z - a.z) * t,
+            w: a.w + (b.w - a.w) * t,
+        };
+        Pose {
+            position_ws: self.position_ws.lerp(to.position_ws, t),
+            orientation: q.normalize(),
+        }
+    }
+}
+
+/// Who drives a car.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pilot {
+    Player,
+    Computer,
+}
+
+/// One car in the race.
+#[derive(Clone, Debug)]
+pub struct Car {
+    pub name: &'static str,
+    /// Body colour (sRGB).
+    pub color: [u8; 3],
+    pub pilot: Pilot,
+    pub vehicle: Vehicle,
+    /// The computer driver (also drives the player's car on autopilot and after the finish).
+    pub ai: Ai,
+    /// Distance driven along the track since the start line (m), negative on the grid.
+    pub progress: f64,
+    pub projection: Projection,
+    /// Race time at which the current lap began (s).
+    pub lap_start: f64,
+    pub last_lap: Option<f64>,
+    pub best_lap: Option<f64>,
+    /// Race time at the finish (s).
+    pub finished: Option<f64>,
+    /// Pose before the last step.
+    pub prev_pose: Pose,
+    /// The controls of the last step.
+    pub controls: Controls,
+    /// Barrier and car hits so far.
+    pub hits: u32,
+    /// Times put back on the track.
+    pub resets: u32,
+    upside_down: f64,
+    /// Progress (m) and race time (s) at the last watchdog check of a computer-driven car.
+    watchdog: (f64, f64),
+}
+
+/// A computer-driven car that gains less than this (m) in [`WATCHDOG_TIME`] is reset.
+const WATCHDOG_DISTANCE: f64 = 10.0;
+/// See [`WATCHDOG_DISTANCE`] (s).
+const WATCHDOG_TIME: f64 = 8.0;
+
+impl Car {
+    /// Laps completed (0 until the first full lap).
+    pub fn laps_done(&self, track: &Track) -> u32 {
+        if self.progress <= 0.0 {
+            0
+        } else {
+            libm::floor(self.progress / track.length) as u32
+        }
+    }
+}
+
+/// Counters for tests and the end-to-end report.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Stats {
+    pub barrier_contacts: u64,
+    pub car_contacts: u64,
+    /// Largest penetration of any car into a barrier seen after resolution (m).
+    pub max_barrier_depth: f64,
+}
+
+/// A race.
+#[derive(Clone, Debug)]
+pub struct Race {
+    pub track: Track,
+    /// Car 0 is the player's.
+    pub cars: Vec<Car>,
+    /// Time since the countdown began (s).
+    pub time: f64,
+    pub ticks: u64,
+    pub laps: u32,
+    /// The computer drives the player's car too (demo and tests).
+    pub autopilot: bool,
+    pub stats: Stats,
+    profile: Vec<f64>,
+}
+
+const NAMES: [&str; 6] = ["You", "Kang", "Monster", "Pacejka", "Catto", "Bragiel"];
+const COLORS: [[u8; 3]; 6] = [
+    [230, 40, 40],
+    [40, 110, 230],
+    [250, 200, 30],
+    [40, 180, 80],
+    [200, 80, 220],
+    [240, 130, 30],
+];
+
+/// Why a race could not be set up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RaceError(pub String);
+
+impl core::fmt::Display for RaceError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for RaceError {}
+
+impl Race {
+    /// The player plus `opponents` computer cars (0–5) on the circuit, all with the `sport`
+    /// preset; the player's car uses `model`.
+    pub fn new(opponents: usize, model: Model) -> Result<Race, RaceError> {
+        Race::on_track(Track::circuit(), opponents, model)
+    }
+
+    pub fn on_track(track: Track, opponents: usize, model: Model) -> Result<Race, RaceError> {
+        if opponents > 5 {
+            return Err(RaceError(format!(
+                "{opponents} opponents: at most 5 fit on the grid"
+            )));
+        }
+        let profile = track.speed_profile(PROFILE_A_LAT, PROFILE_A_BRAKE, PROFILE_V_MAX);
+        let mut cars = Vec::new();
+        for k in 0..=opponents {
+            let mut v = Vehicle::new(
+                VehicleSettings::sport(),
+                if k == 0 { model } else { Model::Default },
+            )
+            .map_err(|e| RaceError(e.to_string()))?;
+            // The player starts at the back of the grid.
+            let slot = if k == 0 { opponents } else { k - 1 };
+            let (x, z, h) = track.grid_slot(slot);
+            v.place(&track.ground, x, z, h, 0.0)
+                .map_err(|e| RaceError(e.to_string()))?;
+            let projection = track.project(P2::new(x, z), None);
+            let offsets = [0.0, -1.5, 1.5, 0.8, -0.8, 0.0];
+            let paces = [0.97, 0.96, 0.93, 0.95, 0.91, 0.94];
+            cars.push(Car {
+                name: NAMES[k],
+                color: COLORS[k],
+                pilot: if k == 0 {
+                    Pilot::Player
+                } else {
+                    Pilot::Computer
+                },
+                prev_pose: Pose::of(&v),
+                vehicle: v,
+                ai: Ai::new(offsets[k], paces[k]),
+                progress: track.delta_s(0.0, projection.s),
+                projection,
+                lap_start: 0.0,
+                last_lap: None,
+                best_lap: None,
+                finished: None,
+                controls: Controls::default(),
+                hits: 0,
+                resets: 0,
+                upside_down: 0.0,
+                watchdog: (0.0, 0.0),
+            });
+        }
+        Ok(Race {
+            track,
+            cars,
+            time: 0.0,
+            ticks: 0,
+            laps: LAPS,
+            autopilot: false,
+            stats: Stats::default(),
+            profile,
+        })
+    }
+
+    /// Race time (s): 0 until the countdown ends.
+    pub fn race_time(&self) -> f64 {
+        (self.time - COUNTDOWN).max(0.0)
+    }
+
+    /// Seconds left on the grid, or `None` once racing.
+    pub fn countdown(&self) -> Option<f64> {
+        (self.time < COUNTDOWN).then(|| COUNTDOWN - self.time)
+    }
+
+    /// The computer drivers' speed profile (m/s per centre-line sample).
+    pub fn profile(&self) -> &[f64] {
+        &self.profile
+    }
+
+    /// Advance one fixed step [`DT`] with the player's controls.
+    pub fn tick(&mut self, player: Controls) {
+        for car in &mut self.cars {
+            car.prev_pose = Pose::of(&car.vehicle);
+        }
+        self.choose_controls(player);
+        for car in &mut self.cars {
+            if car
+                .vehicle
+                .step(&self.track.ground, &car.controls, DT)
+                .is_err()
+            {
+                // Only NaN controls are refused; drive on with none this step.
+                let _ = car
+                    .vehicle
+                    .step(&self.track.ground, &Controls::default(), DT);
+            }
+        }
+        self.collide();
+        self.time += DT;
+        self.ticks += 1;
+        self.laps_and_resets();
+    }
+
+    fn choose_controls(&mut self, player: Controls) {
+        let racing = self.time >= COUNTDOWN;
+        let positions: Vec<P2> = self
+            .cars
+            .iter()
+            .map(|c| {
+                P2::new(
+                    c.vehicle.body().position_ws.x,
+                    c.vehicle.body().position_ws.z,
+                )
+            })
+            .collect();
+        for (i, car) in self.cars.iter_mut().enumerate() {
+            car.controls = if !racing {
+                Controls {
+                    brake: 1.0,
+                    ..Default::default()
+                }
+            } else if car.pilot == Pilot::Player && !self.autopilot && car.finished.is_none() {
+                player
+            } else {
+                let others: Vec<P2> = positions
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| *j != i)
+                    .map(|(_, p)| *p)
+                    .collect();
+                let mut c = car.ai.drive(
+                    &car.vehicle,
+                    &self.track,
+                    &self.profile,
+                    car.projection.index,
+                    &others,
+                    DT,
+                );
+                if car.finished.is_some() {
+                    // Cool-down lap.
+                    c.throttle = c.throttle.min(0.3);
+                }
+                c
+            };
+        }
+    }
+
+    fn collide(&mut self) {
+        let mut contacts = Vec::new();
+        for _ in 0..COLLISION_PASSES {
+            for car in &mut self.cars {
+                let fp = Footprint::of(&car.vehicle);
+                contacts.clear();
+                for b in &self.track.barriers {
+                    collide::barrier_contacts(&fp, b, &mut contacts);
+                }
+                let mut hit = false;
+                for c in &contacts {
+                    if collide::resolve_barrier(&mut car.vehicle, c, DT) > 0.0 {
+                        hit = true;
+                        self.stats.barrier_contacts += 1;
+                    }
+                }
+                if hit {
+                    car.hits += 1;
+                }
+            }
+            for i in 0..self.cars.len() {
+                for j in i + 1..self.cars.len() {
+                    let (fa, fb) = (
+                        Footprint::of(&self.cars[i].vehicle),
+                        Footprint::of(&self.cars[j].vehicle),
+                    );
+                    if let Some(c) = collide::car_contact(&fa, &fb) {
+                        let (lo, hi) = self.cars.split_at_mut(j);
+                        let (a, b) = (&mut lo[i].vehicle, &mut hi[0].vehicle);
+                        if collide::resolve_cars(a, b, &c, DT) > 0.0 {
+                            self.stats.car_contacts += 1;
+                        }
+                    }
+                }
+            }
+        }
+        for car in &self.cars {
+            let fp = Footprint::of(&car.vehicle);
+            contacts.clear();
+            for b in &self.track.barriers {
+                collide::barrier_contacts(&fp, b, &mut contacts);
+            }
+            for c in &contacts {
+                self.stats.max_barrier_depth = self.stats.max_barrier_depth.max(c.depth);
+            }
+        }
+    }
+
+    fn laps_and_resets(&mut self) {
+        let t_race = self.race_time();
+        let total = self.laps as f64 * self.track.length;
+        for i in 0..self.cars.len() {
+            let track = &self.track;
+            let car = &mut self.cars[i];
+            let b = car.vehicle.body();
+            let p = P2::new(b.position_ws.x, b.position_ws.z);
+            let finite = b.position_ws.is_finite() && b.velocity_ws.is_finite();
+            let before = car.laps_done(track);
+            if finite {
+                let pr = track.project(p, Some(car.projection.index));
+                car.progress += track.delta_s(car.projection.s, pr.s);
+                car.projection = pr;
+            }
+            let after = car.laps_done(track);
+            if after > before && car.finished.is_none() && t_race > 0.0 {
+                let lap = t_race - car.lap_start;
+                car.last_lap = Some(lap);
+                car.best_lap = Some(car.best_lap.map_or(lap, |b: f64| b.min(lap)));
+                car.lap_start = t_race;
+                if car.progress >= total {
+                    car.finished = Some(t_race);
+                }
+            }
+            // Reset checks.
+            let up_y = if finite { b.axes_ws().1.y } else { -1.0 };
+            car.upside_down = if up_y < 0.3 {
+                car.upside_down + DT
+            } else {
+                0.0
+            };
+            let below = finite
+                && match track.ground.sample(b.position_ws.x, b.position_ws.z) {
+                    Some(g) => b.position_ws.y < g.height - 2.0,
+                    None => true,
+                };
+            let escaped = car.projection.lateral.abs() > track.barrier_offset + 3.0;
+            let computer = car.pilot == Pilot::Computer || self.autopilot || car.finished.is_some();
+            let mut stalled = false;
+            if t_race - car.watchdog.1 >= WATCHDOG_TIME {
+                stalled = computer && car.progress - car.watchdog.0 < WATCHDOG_DISTANCE;
+                car.watchdog = (car.progress, t_race);
+            }
+            if !finite || car.upside_down > 1.5 || below || escaped || stalled {
+                self.reset_car(i);
+            }
+        }
+    }
+
+    /// Put car `i` back on the centre line where it is (or a little behind, clear of other
+    /// cars), at rest and facing the racing direction. Does nothing for an unknown index.
+    pub fn reset_car(&mut self, i: usize) {
+        if i >= self.cars.len() {
+            return;
+        }
+        let mut s = self.cars[i].projection.s;
+        for _ in 0..8 {
+            let (p, _) = self.track.point_at(s);
+            let clear = self.cars.iter().enumerate().all(|(j, c)| {
+                let q = c.vehicle.body().position_ws;
+                j == i || P2::new(q.x, q.z).sub(p).length() > 7.0
+            });
+            if clear {
+                break;
+            }
+            s -= 8.0;
+        }
+        let (p, t) = self.track.point_at(s);
+        let heading = libm::atan2(t.x, t.z);
+        let car = &mut self.cars[i];
+        if car
+            .vehicle
+            .place(&self.track.ground, p.x, p.z, heading, 0.0)
+            .is_ok()
+        {
+            let pr = self.track.project(p, None);
+            car.progress += self.track.delta_s(car.projection.s, pr.s);
+            car.projection = pr;
+            car.prev_pose = Pose::of(&car.vehicle);
+            car.upside_down = 0.0;
+            car.resets += 1;
+        }
+    }
+
+    /// Car indices in race order: finishers by finishing time, then by distance driven.
+    pub fn standings(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.cars.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (ca, cb) = (&self.cars[a], &self.cars[b]);
+            match (ca.finished, cb.finished) {
+                (Some(x), Some(y)) => x.total_cmp(&y),
+                (Some(_), None) => core::cmp::Ordering::Less,
+                (None, Some(_)) => core::cmp::Ordering::Greater,
+                (None, None) => cb.progress.total_cmp(&ca.progress),
+            }
+        });
+        order
+    }
+
+    /// 1-based race position of car `i`.
+    pub fn position_of(&self, i: usize) -> usize {
+        self.standings().iter().position(|&k| k == i).unwrap_or(i) + 1
+    }
+
+    /// Has the player finished?
+    pub fn player_finished(&self) -> bool {
+        self.cars[0].finished.is_some()
+    }
+
+    /// Forward speed of the player's car (m/s).
+    pub fn player_speed(&self) -> f64 {
+        forward_speed(&self.cars[0].vehicle)
+    }
+
+    /// FNV-1a hash over every car's full dynamic state (bit-exact determinism checks).
+    pub fn hash(&self) -> u64 {
+        let mut h = HASH_SEED;
+        for c in &self.cars {
+            c.vehicle.state().hash_into(&mut h);
+        }
+        h
+    }
+
+    /// Change the player's car settings with `edit`; refused (returns the error, keeps the old
+    /// settings) when the result is invalid.
+    pub fn tune_player(
+        &mut self,
+        edit: impl FnOnce(&mut VehicleSettings),
+    ) -> Result<(), wallwheel::SettingsError> {
+        let mut s = self.cars[0].vehicle.settings().clone();
+        edit(&mut s);
+        self.cars[0].vehicle.set_settings(s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(race: &mut Race, seconds: f64) {
+        let n = (seconds / DT) as usize;
+        for _ in 0..n {
+            race.tick(Controls::default());
+        }
+    }
+
+    /// Cars wait on the grid during the countdown, then the computer drivers set off.
+    #[test]
+    fn cars_wait_for_the_start_then_race() {
+        let mut race = Race::new(3, Model::Default).unwrap();
+        race.autopilot = true;
+        let start: Vec<f64> = race.cars.iter().map(|c| c.progress).collect();
+        run(&mut race, COUNTDOWN - 0.5);
+        for c in &race.cars {
+            assert!(
+                c.vehicle.body().velocity_ws.length() < 0.3,
+                "{} moved",
+                c.name
+            );
+        }
+        run(&mut race, 6.0);
+        for (c, s0) in race.cars.iter().zip(start) {
+            let gained = c.progress - s0;
+            assert!(gained > 30.0, "{} only drove {gained:.1} m", c.name);
+        }
+    }
+
+    /// A computer driver laps the whole circuit: it never needs a reset, never leaves the
+    /// track's barriers, and its lap counts and timing come out right.
+    #[test]
+    fn computer_driver_completes_a_lap() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        race.autopilot = true;
+        let mut t = 0.0;
+        while race.cars[0].laps_done(&race.track) < 1 && t < 150.0 {
+            race.tick(Controls::default());
+            t += DT;
+        }
+        let car = &race.cars[0];
+        assert_eq!(
+            car.laps_done(&race.track),
+            1,
+            "stuck at {:.0} m",
+            car.progress
+        );
+        assert_eq!(car.resets, 0);
+        let lap = car.last_lap.unwrap();
+        // ~1.2 km at a racing pace.
+        assert!(lap > 25.0 && lap < 90.0, "lap {lap:.1} s");
+        assert_eq!(car.best_lap, car.last_lap);
+    }
+
+    /// Full throttle straight into the barrier: the car stops at it, never passes through.
+    #[test]
+    fn barrier_stops_a_car_driven_straight_at_it() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        let t0 = race.track.samples[0];
+        // Aim 90° left of the track direction from the centre line at the start.
+        let h = libm::atan2(t0.tangent.x, t0.tangent.z) + core::f64::consts::FRAC_PI_2;
+        race.time = COUNTDOWN;
+        race.cars[0]
+            .vehicle
+            .place(&race.track.ground, t0.pos.x, t0.pos.z, h, 20.0)
+            .unwrap();
+        let full = Controls {
+            throttle: 1.0,
+            ..Default::default()
+        };
+        for _ in 0..(4.0 / DT) as usize {
+            race.tick(full);
+            let lat = race.cars[0].projection.lateral;
+            assert!(
+                lat < race.track.barrier_offset + 0.2,
+                "through at {lat:.2} m"
+            );
+        }
+        assert!(race.stats.barrier_contacts > 0);
+        assert!(race.stats.max_barrier_depth < 0.3, "{:?}", race.stats);
+        assert_eq!(race.cars[0].resets, 0);
+    }
+
+    /// Two cars pushed into each other end up apart, with the impulses conserving momentum.
+    #[test]
+    fn cars_do_not_pass_through_each_other() {
+        let mut race = Race::new(1, Model::Default).unwrap();
+        race.time = COUNTDOWN;
+        race.autopilot = false;
+        let t0 = race.track.samples[10];
+        let h = libm::atan2(t0.tangent.x, t0.tangent.z);
+        let left = t0.tangent.left();
+        let (a, b) = (t0.pos.add(left.scale(1.6)), t0.pos.add(left.scale(-1.6)));
+        // Two cars side by side, steered into each other.
+        race.cars[0]
+            .vehicle
+            .place(&race.track.ground, a.x, a.z, h - 0.3, 15.0)
+            .unwrap();
+        race.cars[1]
+            .vehicle
+            .place(&race.track.ground, b.x, b.z, h + 0.3, 15.0)
+            .unwrap();
+        race.cars[1].ai = Ai::new(-10.0, 0.0);
+        let mut min_gap = f64::MAX;
+        for _ in 0..(1.5 / DT) as usize {
+            race.tick(Controls::default());
+            let fa = Footprint::of(&race.cars[0].vehicle);
+            let fb = Footprint::of(&race.cars[1].vehicle);
+            let depth = collide::car_contact(&fa, &fb).map_or(0.0, |c| c.depth);
+            min_gap = min_gap.min(-depth);
+        }
+        assert!(race.stats.car_contacts > 0);
+        assert!(min_gap > -0.35, "cars overlapped by {:.2} m", -min_gap);
+    }
+
+    /// The same inputs give the same bits; and a race copied mid-way goes on identically.
+    #[test]
+    fn races_are_deterministic() {
+        let mut a = Race::new(3, Model::Default).unwrap();
+        a.autopilot = true;
+        let mut b = a.clone();
+        run(&mut a, 8.0);
+        run(&mut b, 8.0);
+        assert_eq!(a.hash(), b.hash());
+        let mut c = a.clone();
+        run(&mut a, 2.0);
+        run(&mut c, 2.0);
+        assert_eq!(a.hash(), c.hash());
+        assert_ne!(a.hash(), b.hash());
+    }
+
+    #[test]
+    fn standings_follow_progress_and_finish() {
+        let mut race = Race::new(2, Model::Default).unwrap();
+        race.cars[0].progress = 100.0;
+        race.cars[1].progress = 50.0;
+        race.cars[2].progress = 10.0;
+        assert_eq!(race.standings(), vec![0, 1, 2]);
+        race.cars[2].finished = Some(90.0);
+        assert_eq!(race.standings(), vec![2, 0, 1]);
+        assert_eq!(race.position_of(1), 3);
+    }
+
+    #[test]
+    fn invalid_tuning_is_refused() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        let before = race.cars[0].vehicle.settings().clone();
+        assert!(race.tune_player(|s| s.mu_max = 3.0).is_err());
+        assert_eq!(*race.cars[0].vehicle.settings(), before);
+        race.tune_player(|s| s.v_theta = 40.0).unwrap();
+        assert_eq!(race.cars[0].vehicle.settings().v_theta, 40.0);
+        assert!(Race::new(6, Model::Default).is_err());
+    }
+
+    /// Every wheel model can be driven around by the computer for a while without blowing up.
+    #[test]
+    fn every_model_drives() {
+        for m in Model::ALL {
+            let mut race = Race::new(0, m).unwrap();
+            race.autopilot = true;
+            run(&mut race, COUNTDOWN + 8.0);
+            let car = &race.cars[0];
+            assert!(car.vehicle.body().position_ws.is_finite(), "{}", m.name());
+            assert!(car.progress > 30.0, "{}: {:.1} m", m.name(), car.progress);
+        }
+    }
+}

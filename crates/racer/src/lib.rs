@@ -12,5 +12,6 @@
 
 pub mod collide;
 pub mod driver;
+pub mod options;
 pub mod race;
 pub mod track;

@@ -1,1 +1,606 @@
-fn main() {}
+//! The racer binary: window, input, camera, drawing and HUD around [`racer::race::Race`].
+//!
+//! The loop: read input → advance the race by whole fixed steps [`DT`] from an accumulator of
+//! real frame time (or exactly 1/60 s per frame with `--frames`) → draw the cars interpolated
+//! between the last two steps by the accumulator's remainder → HUD.
+
+mod render;
+
+use macroquad::prelude::*;
+use racer::driver::{controls_from_keys, forward_speed, Keys};
+use racer::options::Options;
+use racer::race::{Pose, Race, DT};
+use render::v3;
+use wallwheel::{Controls, Model};
+
+fn window_conf() -> Conf {
+    Conf {
+        window_title: "wallwheel racer".to_owned(),
+        window_width: 1280,
+        window_height: 720,
+        high_dpi: false,
+        sample_count: 4,
+        ..Default::default()
+    }
+}
+
+#[cfg(target_arch = "wasm32")]
+extern "C" {
+    /// From `web/index.html`: URL parameter by index (0 autopilot, 1 frames, 2 opponents),
+    /// NaN when absent.
+    fn racer_url_param(index: u32) -> f64;
+}
+
+/// Version of the JS plugin this binary expects (checked by miniquad's loader).
+#[cfg(target_arch = "wasm32")]
+#[no_mangle]
+pub extern "C" fn racer_crate_version() -> u32 {
+    1
+}
+
+#[cfg(target_arch = "wasm32")]
+fn options() -> Result<Options, String> {
+    // SAFETY: a plain imported function taking and returning numbers.
+    let p = |i| unsafe { racer_url_param(i) };
+    Ok(Options::from_url(p(0), p(1), p(2)))
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+fn options() -> Result<Options, String> {
+    Options::parse(std::env::args().skip(1))
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum CameraMode {
+    Chase,
+    Hood,
+    Tv,
+    Top,
+}
+
+struct Game {
+    opts: Options,
+    race: Race,
+    accumulator: f64,
+    paused: bool,
+    help: bool,
+    telemetry: bool,
+    camera: CameraMode,
+    cam_pos: Vec3,
+    cam_target: Vec3,
+    scenery: render::Scenery,
+    frames: u64,
+    max_speed: f64,
+    message: Option<(String, f64)>,
+    real_time: f64,
+}
+
+impl Game {
+    fn new(opts: Options) -> Result<Game, String> {
+        let race = new_race(&opts)?;
+        let scenery = render::Scenery::build(&race.track);
+        let p = v3(race.cars[0].vehicle.body().position_ws);
+        Ok(Game {
+            opts,
+            race,
+            accumulator: 0.0,
+            paused: false,
+            help: false,
+            telemetry: false,
+            camera: CameraMode::Chase,
+            cam_pos: p + vec3(0.0, 30.0, -30.0),
+            cam_target: p,
+            scenery,
+            frames: 0,
+            max_speed: 0.0,
+            message: None,
+            real_time: 0.0,
+        })
+    }
+
+    fn say(&mut self, text: String) {
+        self.message = Some((text, self.real_time + 2.5));
+    }
+
+    /// Keys that toggle or change something (once per press).
+    fn handle_keys(&mut self) {
+        if is_key_pressed(KeyCode::P) {
+            self.paused = !self.paused;
+        }
+        if is_key_pressed(KeyCode::H) || is_key_pressed(KeyCode::F1) {
+            self.help = !self.help;
+        }
+        if is_key_pressed(KeyCode::T) {
+            self.telemetry = !self.telemetry;
+        }
+        if is_key_pressed(KeyCode::C) {
+            self.camera = match self.camera {
+                CameraMode::Chase => CameraMode::Hood,
+                CameraMode::Hood => CameraMode::Tv,
+                CameraMode::Tv => CameraMode::Top,
+                CameraMode::Top => CameraMode::Chase,
+            };
+        }
+        if is_key_pressed(KeyCode::R) {
+            self.race.reset_car(0);
+            self.say("car reset".into());
+        }
+        if is_key_pressed(KeyCode::O) {
+            self.race.autopilot = !self.race.autopilot;
+            let on = if self.race.autopilot { "on" } else { "off" };
+            self.say(format!("autopilot {on}"));
+        }
+        if is_key_pressed(KeyCode::M) {
+            let car = &mut self.race.cars[0].vehicle;
+            let k = Model::ALL
+                .iter()
+                .position(|m| *m == car.model())
+                .unwrap_or(0);
+            let next = Model::ALL[(k + 1) % Model::ALL.len()];
+            car.set_model(next);
+            self.say(format!("wheel model: {}", next.name()));
+        }
+        if is_key_pressed(KeyCode::Enter) && self.race.player_finished()
+            || is_key_pressed(KeyCode::N)
+        {
+            let model = self.race.cars[0].vehicle.model();
+            self.opts.model = model;
+            if let Ok(r) = new_race(&self.opts) {
+                self.race = r;
+                self.accumulator = 0.0;
+            }
+        }
+        // Tuning of the player's car: drift parameter and grip.
+        type Edit = fn(&mut wallwheel::VehicleSettings);
+        let tunes: [(KeyCode, Edit); 6] = [
+            (KeyCode::LeftBracket, |s| {
+                s.v_theta = (s.v_theta - 5.0).max(5.0)
+            }),
+            (KeyCode::RightBracket, |s| s.v_theta += 5.0),
+            (KeyCode::Minus, |s| s.mu_max = (s.mu_max - 0.05).max(0.0)),
+            (KeyCode::Equal, |s| s.mu_max = (s.mu_max + 0.05).min(1.0)),
+            (KeyCode::Key9, |s| {
+                s.tyre_grip = (s.tyre_grip - 0.1).max(0.1)
+            }),
+            (KeyCode::Key0, |s| s.tyre_grip += 0.1),
+        ];
+        for (key, edit) in tunes {
+            if is_key_pressed(key) {
+                let msg = match self.race.tune_player(edit) {
+                    Ok(()) => {
+                        let s = self.race.cars[0].vehicle.settings();
+                        format!(
+                            "mu_max {:.2}  v_theta {:.0} m/s  tyre_grip {:.1}",
+                            s.mu_max, s.v_theta, s.tyre_grip
+                        )
+                    }
+                    Err(e) => format!("refused: {e}"),
+                };
+                self.say(msg);
+            }
+        }
+    }
+
+    fn player_controls(&self) -> Controls {
+        let down = |keys: &[KeyCode]| keys.iter().any(|k| is_key_down(*k));
+        let keys = Keys {
+            accelerate: down(&[KeyCode::Up, KeyCode::W]),
+            brake: down(&[KeyCode::Down, KeyCode::S]),
+            left: down(&[KeyCode::Left, KeyCode::A]),
+            right: down(&[KeyCode::Right, KeyCode::D]),
+            handbrake: down(&[KeyCode::Space]),
+        };
+        let car = &self.race.cars[0].vehicle;
+        controls_from_keys(keys, forward_speed(car), car.settings().max_steer)
+    }
+
+    fn update(&mut self, frame_dt: f64) {
+        self.real_time += frame_dt;
+        if self.paused {
+            return;
+        }
+        let controls = self.player_controls();
+        self.accumulator += frame_dt.min(0.1);
+        while self.accumulator >= DT {
+            self.race.tick(controls);
+            self.accumulator -= DT;
+            let v = self.race.player_speed();
+            if v.is_finite() {
+                self.max_speed = self.max_speed.max(v);
+            }
+        }
+    }
+
+    fn poses(&self) -> Vec<Pose> {
+        let alpha = (self.accumulator / DT).clamp(0.0, 1.0);
+        self.race
+            .cars
+            .iter()
+            .map(|c| c.prev_pose.lerp(&Pose::of(&c.vehicle), alpha))
+            .collect()
+    }
+
+    fn update_camera(&mut self, pose: &Pose, dt: f64) {
+        let (_, up, fwd) = (
+            pose.orientation.rotate(wallwheel::Vec3::X),
+            pose.orientation.rotate(wallwheel::Vec3::Y),
+            pose.orientation.rotate(wallwheel::Vec3::Z),
+        );
+        let p = v3(pose.position_ws);
+        let f = vec3(fwd.x as f32, 0.0, fwd.z as f32).normalize_or_zero();
+        let (want_pos, want_target, snap) = match self.camera {
+            CameraMode::Chase => (
+                p - f * 8.0 + vec3(0.0, 3.0, 0.0),
+                p + f * 4.0 + Vec3::Y,
+                false,
+            ),
+            CameraMode::Hood => {
+                let eye = p + v3(up) * 0.9 + v3(fwd) * 0.2;
+                (eye, eye + v3(fwd) * 10.0, true)
+            }
+            CameraMode::Tv => {
+                // A fixed camera beside the track, moved on every 80 m.
+                let s = self.race.cars[0].projection.s;
+                let spot = libm::floor(s / 80.0) * 80.0 + 40.0;
+                let (c, t) = self.race.track.point_at(spot);
+                let q = c.add(t.left().scale(self.race.track.barrier_offset + 6.0));
+                let h = wallwheel::Ground::sample(&self.race.track.ground, q.x, q.z)
+                    .map_or(0.0, |g| g.height);
+                (vec3(q.x as f32, h as f32 + 7.0, q.z as f32), p, true)
+            }
+            CameraMode::Top => (p + vec3(0.0, 60.0, -0.1) - f * 0.01, p, true),
+        };
+        if snap {
+            self.cam_pos = want_pos;
+            self.cam_target = want_target;
+        } else {
+            let k = 1.0 - (-(dt as f32) * 6.0).exp();
+            self.cam_pos += (want_pos - self.cam_pos) * k;
+            self.cam_target += (want_target - self.cam_target) * k.max(0.5);
+        }
+    }
+
+    fn draw(&mut self, dt: f64) {
+        clear_background(Color::from_rgba(140, 190, 235, 255));
+        let poses = self.poses();
+        self.update_camera(&poses[0], dt);
+        set_camera(&Camera3D {
+            position: self.cam_pos,
+            target: self.cam_target,
+            up: Vec3::Y,
+            fovy: 55f32.to_radians(),
+            ..Default::default()
+        });
+        self.scenery.draw();
+        render::cars(&self.race.cars, &poses);
+        if self.telemetry {
+            for c in &self.race.cars[..1] {
+                for w in c.vehicle.telemetry().iter().filter(|w| w.in_contact) {
+                    let a = v3(w.contact_point_ws);
+                    let top = a + v3(w.normal_ws) * (w.load / 3000.0) as f32;
+                    let col = if w.sliding { RED } else { GREEN };
+                    draw_line_3d(a, top, col);
+                }
+            }
+        }
+        set_default_camera();
+        self.hud();
+    }
+
+    fn hud(&self) {
+        let race = &self.race;
+        let track = &race.track;
+        let me = &race.cars[0];
+        let (w, h) = (screen_width(), screen_height());
+        let panel = Color::from_rgba(0, 0, 0, 140);
+        draw_rectangle(10.0, 10.0, 360.0, 104.0, panel);
+        let lap = (me.laps_done(track) + 1).min(race.laps);
+        let pos = race.position_of(0);
+        draw_text(
+            &format!("LAP {lap}/{}   POS {pos}/{}", race.laps, race.cars.len()),
+            22.0,
+            40.0,
+            32.0,
+            WHITE,
+        );
+        let t = |s: Option<f64>| s.map_or("--:--.-".to_string(), fmt_time);
+        let now = if me.finished.is_some() {
+            me.finished
+        } else {
+            Some(race.race_time() - me.lap_start)
+        };
+        draw_text(&format!("time {}", t(now)), 22.0, 66.0, 24.0, WHITE);
+        draw_text(
+            &format!("last {}   best {}", t(me.last_lap), t(me.best_lap)),
+            22.0,
+            92.0,
+            24.0,
+            WHITE,
+        );
+        // Speed and car state.
+        let v = forward_speed(&me.vehicle);
+        draw_rectangle(10.0, h - 100.0, 300.0, 90.0, panel);
+        draw_text(
+            &format!("{:>3.0} km/h", (v * 3.6).abs()),
+            22.0,
+            h - 55.0,
+            48.0,
+            WHITE,
+        );
+        let surface = me.vehicle.telemetry()[0]
+            .surface
+            .map_or("air".to_string(), |s| format!("{s:?}").to_lowercase());
+        let gear = if me.controls.reverse { "R" } else { "D" };
+        let auto = if race.autopilot { "  AUTOPILOT" } else { "" };
+        draw_text(
+            &format!("{gear}  {surface}{auto}"),
+            22.0,
+            h - 24.0,
+            24.0,
+            WHITE,
+        );
+        // Model and tuning.
+        let s = me.vehicle.settings();
+        draw_rectangle(w - 330.0, h - 70.0, 320.0, 60.0, panel);
+        draw_text(
+            &format!("model {} (M)", me.vehicle.model().name()),
+            w - 320.0,
+            h - 44.0,
+            22.0,
+            WHITE,
+        );
+        draw_text(
+            &format!(
+                "mu_max {:.2}  v_theta {:.0}  grip {:.1}",
+                s.mu_max, s.v_theta, s.tyre_grip
+            ),
+            w - 320.0,
+            h - 20.0,
+            20.0,
+            LIGHTGRAY,
+        );
+        self.minimap(w - 210.0, 10.0, 200.0);
+        if self.telemetry {
+            self.wheel_panel(10.0, 124.0);
+        }
+        // Countdown, finish, pause, messages.
+        if let Some(left) = race.countdown() {
+            big_centered(&format!("{}", libm::ceil(left) as i32), h * 0.35, YELLOW);
+        } else if race.race_time() < 1.0 {
+            big_centered("GO!", h * 0.35, GREEN);
+        }
+        if me.finished.is_some() {
+            self.results();
+        }
+        if self.paused {
+            big_centered("PAUSED", h * 0.5, WHITE);
+        }
+        if let Some((m, until)) = &self.message {
+            if self.real_time < *until {
+                let d = measure_text(m, None, 24, 1.0);
+                draw_text(m, (w - d.width) * 0.5, h - 30.0, 24.0, YELLOW);
+            }
+        }
+        if self.help {
+            self.help_panel();
+        } else {
+            draw_text("H: help", w - 90.0, 230.0, 20.0, WHITE);
+        }
+    }
+
+    fn minimap(&self, x: f32, y: f32, size: f32) {
+        let track = &self.race.track;
+        let (mut x0, mut z0, mut x1, mut z1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for s in &track.samples {
+            x0 = x0.min(s.pos.x);
+            x1 = x1.max(s.pos.x);
+            z0 = z0.min(s.pos.z);
+            z1 = z1.max(s.pos.z);
+        }
+        let scale = (size as f64 - 20.0) / (x1 - x0).max(z1 - z0);
+        // Seen from above with +Z up the screen; +X (left of +Z) is to the screen's left.
+        let map = |px: f64, pz: f64| {
+            (
+                x + size - 10.0 - ((px - x0) * scale) as f32,
+                y + size - 10.0 - ((pz - z0) * scale) as f32,
+            )
+        };
+        draw_rectangle(x, y, size, size, Color::from_rgba(0, 0, 0, 120));
+        let n = track.len();
+        for i in 0..n {
+            let (a, b) = (track.sample(i).pos, track.sample(i + 1).pos);
+            let (ax, ay) = map(a.x, a.z);
+            let (bx, by) = map(b.x, b.z);
+            draw_line(ax, ay, bx, by, 3.0, LIGHTGRAY);
+        }
+        for (i, c) in self.race.cars.iter().enumerate().rev() {
+            let p = c.vehicle.body().position_ws;
+            let (cx, cy) = map(p.x, p.z);
+            let col = Color::from_rgba(c.color[0], c.color[1], c.color[2], 255);
+            draw_circle(cx, cy, if i == 0 { 6.0 } else { 4.5 }, col);
+        }
+    }
+
+    fn wheel_panel(&self, x: f32, y: f32) {
+        let me = &self.race.cars[0];
+        draw_rectangle(x, y, 360.0, 120.0, Color::from_rgba(0, 0, 0, 140));
+        let names = ["FL", "FR", "RL", "RR"];
+        for (i, wt) in me.vehicle.telemetry().iter().enumerate() {
+            let line = format!(
+                "{} {} load {:>5.1} kN  grip {:>4.2}  slip {:>5.1}°{}",
+                names[i],
+                if wt.in_contact { "■" } else { "□" },
+                wt.load / 1000.0,
+                wt.grip_use,
+                wt.slip_angle.to_degrees(),
+                if wt.sliding { "  SLIDE" } else { "" }
+            );
+            draw_text(&line, x + 10.0, y + 26.0 + 26.0 * i as f32, 20.0, WHITE);
+        }
+    }
+
+    fn results(&self) {
+        let (w, h) = (screen_width(), screen_height());
+        let x = w * 0.5 - 200.0;
+        let y = h * 0.3;
+        draw_rectangle(
+            x,
+            y,
+            400.0,
+            60.0 + 30.0 * self.race.cars.len() as f32,
+            Color::from_rgba(0, 0, 0, 180),
+        );
+        draw_text(
+            "RESULTS  (Enter: race again)",
+            x + 16.0,
+            y + 34.0,
+            26.0,
+            YELLOW,
+        );
+        for (k, &i) in self.race.standings().iter().enumerate() {
+            let c = &self.race.cars[i];
+            let t = c.finished.map_or("running".to_string(), fmt_time);
+            let best = c.best_lap.map_or("-".to_string(), fmt_time);
+            draw_text(
+                &format!("{}. {:<8} {:>9}  best {}", k + 1, c.name, t, best),
+                x + 16.0,
+                y + 66.0 + 30.0 * k as f32,
+                24.0,
+                WHITE,
+            );
+        }
+    }
+
+    fn help_panel(&self) {
+        let lines = [
+            "Up / W: accelerate      Down / S: brake, reverse when stopped",
+            "Left, Right / A, D: steer      Space: handbrake",
+            "R: reset car to track   N: new race   O: autopilot   P: pause",
+            "C: camera (chase, hood, TV, top)   T: telemetry",
+            "M: wheel model (default, paper, angular-velocity, front-wheel, pacejka)",
+            "[ ]: v_theta -/+ 5 m/s   - =: mu_max -/+ 0.05   9 0: tyre grip -/+ 0.1",
+            "H / F1: this help   Esc: quit (native)",
+        ];
+        let (w, h) = (screen_width(), screen_height());
+        let x = w * 0.5 - 390.0;
+        let y = h * 0.5 - 120.0;
+        draw_rectangle(
+            x,
+            y,
+            780.0,
+            40.0 + 28.0 * lines.len() as f32,
+            Color::from_rgba(0, 0, 0, 200),
+        );
+        for (i, l) in lines.iter().enumerate() {
+            draw_text(l, x + 16.0, y + 32.0 + 28.0 * i as f32, 22.0, WHITE);
+        }
+    }
+
+    /// One line of JSON about the run so far (the end-to-end tests read it).
+    fn report(&self) -> String {
+        let r = &self.race;
+        let me = &r.cars[0];
+        let p = me.vehicle.body().position_ws;
+        format!(
+            "{{\"frames\":{},\"ticks\":{},\"sim_time\":{:.4},\"hash\":\"{:016x}\",\"player_progress\":{:.3},\"player_max_speed\":{:.3},\"player_laps\":{},\"player_position\":{},\"finite\":{},\"barrier_contacts\":{},\"car_contacts\":{},\"resets\":{},\"cars\":{},\"model\":\"{}\",\"autopilot\":{}}}",
+            self.frames,
+            r.ticks,
+            r.time,
+            r.hash(),
+            me.progress,
+            self.max_speed,
+            me.laps_done(&r.track),
+            r.position_of(0),
+            p.is_finite() && me.vehicle.body().velocity_ws.is_finite(),
+            r.stats.barrier_contacts,
+            r.stats.car_contacts,
+            r.cars.iter().map(|c| c.resets).sum::<u32>(),
+            r.cars.len(),
+            me.vehicle.model().name(),
+            r.autopilot,
+        )
+    }
+}
+
+fn new_race(opts: &Options) -> Result<Race, String> {
+    let mut race = Race::new(opts.opponents, opts.model).map_err(|e| e.to_string())?;
+    race.autopilot = opts.autopilot;
+    Ok(race)
+}
+
+fn fmt_time(t: f64) -> String {
+    let m = libm::floor(t / 60.0);
+    format!("{}:{:04.1}", m as i64, t - 60.0 * m)
+}
+
+fn big_centered(text: &str, y: f32, color: Color) {
+    let d = measure_text(text, None, 96, 1.0);
+    let x = (screen_width() - d.width) * 0.5;
+    draw_text(text, x + 3.0, y + 3.0, 96.0, BLACK);
+    draw_text(text, x, y, 96.0, color);
+}
+
+#[macroquad::main(window_conf)]
+async fn main() {
+    let opts = match options() {
+        Ok(o) => o,
+        Err(msg) => {
+            eprintln!("{msg}");
+            #[cfg(not(target_arch = "wasm32"))]
+            std::process::exit(2);
+            #[cfg(target_arch = "wasm32")]
+            Options::default()
+        }
+    };
+    let mut game = match Game::new(opts) {
+        Ok(g) => g,
+        Err(e) => {
+            macroquad::logging::error!("racer: {}", e);
+            return;
+        }
+    };
+    macroquad::logging::info!("RACER_START {}", game.report());
+    loop {
+        let fixed = game.opts.frames.is_some();
+        let dt = if fixed {
+            1.0 / 60.0
+        } else {
+            get_frame_time() as f64
+        };
+        game.handle_keys();
+        game.update(dt);
+        game.draw(dt);
+        game.frames += 1;
+        if game.frames % 60 == 0 {
+            macroquad::logging::info!("RACER_STATUS {}", game.report());
+        }
+        if let Some(n) = game.opts.frames {
+            if game.frames >= n {
+                finish(&game);
+                break;
+            }
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        if is_key_pressed(KeyCode::Escape) {
+            break;
+        }
+        next_frame().await
+    }
+}
+
+/// End of a `--frames` run: screenshot, report, and the final status line.
+fn finish(game: &Game) {
+    let report = game.report();
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        if let Some(path) = &game.opts.screenshot {
+            get_screen_data().export_png(path);
+        }
+        if let Some(path) = &game.opts.report {
+            if let Err(e) = std::fs::write(path, format!("{report}\n")) {
+                eprintln!("racer: cannot write {path}: {e}");
+            }
+        }
+    }
+    macroquad::logging::info!("RACER_DONE {}", report);
+}

@@ -14,12 +14,21 @@ use render::v3;
 use wallwheel::{Controls, Model};
 
 fn window_conf() -> Conf {
+    // Multisampling is costly under software GL: the fixed-frame test runs go without it.
+    #[cfg(not(target_arch = "wasm32"))]
+    let samples = if std::env::args().any(|a| a == "--frames") {
+        1
+    } else {
+        4
+    };
+    #[cfg(target_arch = "wasm32")]
+    let samples = 4;
     Conf {
         window_title: "wallwheel racer".to_owned(),
         window_width: 1280,
         window_height: 720,
         high_dpi: false,
-        sample_count: 4,
+        sample_count: samples,
         ..Default::default()
     }
 }
@@ -49,6 +58,9 @@ fn options() -> Result<Options, String> {
 fn options() -> Result<Options, String> {
     Options::parse(std::env::args().skip(1))
 }
+
+/// The sky's clear colour (sRGB).
+const SKY: [u8; 3] = [140, 190, 235];
 
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum CameraMode {
@@ -261,7 +273,7 @@ impl Game {
     }
 
     fn draw(&mut self, dt: f64) {
-        clear_background(Color::from_rgba(140, 190, 235, 255));
+        clear_background(Color::from_rgba(SKY[0], SKY[1], SKY[2], 255));
         let poses = self.poses();
         self.update_camera(&poses[0], dt);
         set_camera(&Camera3D {
@@ -559,6 +571,13 @@ async fn main() {
             return;
         }
     };
+    // Rasterise every glyph the HUD uses up front: growing the font atlas mid-race (the first
+    // "GO!") rebinds a deleted texture in WebGL.
+    let glyphs: Vec<char> = (' '..='~').chain(['■', '□', '°']).collect();
+    let font = get_default_font();
+    for size in [20, 22, 24, 26, 32, 48, 96] {
+        font.populate_font_cache(&glyphs, size);
+    }
     macroquad::logging::info!("RACER_START {}", game.report());
     loop {
         let fixed = game.opts.frames.is_some();
@@ -575,9 +594,15 @@ async fn main() {
             macroquad::logging::info!("RACER_STATUS {}", game.report());
         }
         if let Some(n) = game.opts.frames {
-            if game.frames >= n {
+            if game.frames == n {
                 finish(&game);
+                // Natively the run ends here; a page keeps showing its last state.
+                #[cfg(not(target_arch = "wasm32"))]
                 break;
+                #[cfg(target_arch = "wasm32")]
+                {
+                    game.paused = true;
+                }
             }
         }
         #[cfg(not(target_arch = "wasm32"))]
@@ -588,13 +613,39 @@ async fn main() {
     }
 }
 
+/// What the last frame shows: distinct colours (counted in 4-bit-per-channel buckets) and the
+/// fraction of pixels that are the sky's clear colour. A blank or broken frame fails on both.
+fn screen_stats(img: &Image) -> (usize, f64) {
+    let mut seen = vec![false; 4096];
+    let (mut distinct, mut sky, mut total) = (0usize, 0usize, 0usize);
+    for px in img.bytes.chunks_exact(4) {
+        let k = (px[0] as usize >> 4) << 8 | (px[1] as usize >> 4) << 4 | (px[2] as usize >> 4);
+        if !seen[k] {
+            seen[k] = true;
+            distinct += 1;
+        }
+        if px[0].abs_diff(SKY[0]) < 3 && px[1].abs_diff(SKY[1]) < 3 && px[2].abs_diff(SKY[2]) < 3 {
+            sky += 1;
+        }
+        total += 1;
+    }
+    (distinct, sky as f64 / total.max(1) as f64)
+}
+
 /// End of a `--frames` run: screenshot, report, and the final status line.
 fn finish(game: &Game) {
-    let report = game.report();
+    let img = get_screen_data();
+    let (colors, sky) = screen_stats(&img);
+    let mut report = game.report();
+    report.pop();
+    report.push_str(&format!(
+        ",\"screen_colors\":{colors},\"screen_sky_fraction\":{sky:.4},\"screen_size\":[{},{}]}}",
+        img.width, img.height
+    ));
     #[cfg(not(target_arch = "wasm32"))]
     {
         if let Some(path) = &game.opts.screenshot {
-            get_screen_data().export_png(path);
+            img.export_png(path);
         }
         if let Some(path) = &game.opts.report {
             if let Err(e) = std::fs::write(path, format!("{report}\n")) {

@@ -68,10 +68,10 @@ impl Footprint {
             self.left.scale(self.half_wid),
         );
         [
-            self.center.add(f).add(l),
-            self.center.add(f).sub(l),
-            self.center.sub(f).sub(l),
-            self.center.sub(f).add(l),
+            self.center.plus(f).plus(l),
+            self.center.plus(f).minus(l),
+            self.center.minus(f).minus(l),
+            self.center.minus(f).plus(l),
         ]
     }
 
@@ -83,7 +83,7 @@ impl Footprint {
     /// If `p` is inside, the shortest way out: (unit normal pointing from `p` out to the box's
     /// outside, i.e. the direction to push the box away from `p`, reversed; depth m).
     fn contains(&self, p: P2) -> Option<(P2, f64)> {
-        let d = p.sub(self.center);
+        let d = p.minus(self.center);
         let (lz, lx) = (d.dot(self.fwd), d.dot(self.left));
         let (oz, ox) = (self.half_len - lz.abs(), self.half_wid - lx.abs());
         if oz <= 0.0 || ox <= 0.0 {
@@ -117,18 +117,18 @@ fn closest_on_barrier(b: &Barrier, p: P2, reach: f64) -> Option<(P2, P2)> {
     for i in 0..n {
         let a = b.points[i];
         let c = b.points[(i + 1) % n];
-        let (da, dc) = (p.sub(a), p.sub(c));
+        let (da, dc) = (p.minus(a), p.minus(c));
         if da.dot(da) > r2 && dc.dot(dc) > r2 {
             continue;
         }
-        let ac = c.sub(a);
+        let ac = c.minus(a);
         let t = (da.dot(ac) / ac.dot(ac).max(1e-12)).clamp(0.0, 1.0);
-        let q = a.add(ac.scale(t));
-        let d2 = p.sub(q).dot(p.sub(q));
+        let q = a.plus(ac.scale(t));
+        let d2 = p.minus(q).dot(p.minus(q));
         if best.is_none_or(|(bd, _, _)| d2 < bd) {
             let nrm = b.inward[i]
                 .scale(1.0 - t)
-                .add(b.inward[(i + 1) % n].scale(t))
+                .plus(b.inward[(i + 1) % n].scale(t))
                 .normalize_or_zero();
             best = Some((d2, q, nrm));
         }
@@ -142,7 +142,7 @@ pub fn barrier_contacts(fp: &Footprint, barrier: &Barrier, out: &mut Vec<Contact
     let reach = fp.radius() + 4.0;
     for c in fp.corners() {
         if let Some((q, inward)) = closest_on_barrier(barrier, c, reach) {
-            let side = c.sub(q).dot(inward);
+            let side = c.minus(q).dot(inward);
             if side < 0.0 && side > -3.0 {
                 out.push(Contact {
                     point: c,
@@ -154,7 +154,7 @@ pub fn barrier_contacts(fp: &Footprint, barrier: &Barrier, out: &mut Vec<Contact
     }
     let r2 = (fp.radius() + 0.5) * (fp.radius() + 0.5);
     for (v, inward) in barrier.points.iter().zip(&barrier.inward) {
-        let d = v.sub(fp.center);
+        let d = v.minus(fp.center);
         if d.dot(d) > r2 {
             continue;
         }
@@ -174,7 +174,7 @@ pub fn barrier_contacts(fp: &Footprint, barrier: &Barrier, out: &mut Vec<Contact
 /// The contact of two footprints, if they overlap (separating axis test on the four axes).
 /// The normal pushes `b` away from `a`.
 pub fn car_contact(a: &Footprint, b: &Footprint) -> Option<Contact> {
-    let d = b.center.sub(a.center);
+    let d = b.center.minus(a.center);
     let reach = a.radius() + b.radius();
     if d.dot(d) > reach * reach {
         return None;
@@ -211,7 +211,7 @@ pub fn car_contact(a: &Footprint, b: &Footprint) -> Option<Contact> {
     let (mut sum, mut k) = (P2::new(0.0, 0.0), 0.0);
     for c in corners {
         if c.dot(dir) > top - 0.05 {
-            sum = sum.add(c);
+            sum = sum.plus(c);
             k += 1.0;
         }
     }

@@ -103,7 +103,7 @@ impl Ai {
         // Steer around a car just ahead on our line.
         let mut offset = self.line_offset;
         for o in avoid {
-            let d = o.sub(pos);
+            let d = o.minus(pos);
             let ahead = d.dot(f);
             let side = d.dot(f.left());
             if ahead > 0.0 && ahead < 14.0 && side.abs() < 2.2 {
@@ -114,8 +114,8 @@ impl Ai {
         // Pure pursuit toward a point ahead on the line.
         let look = (5.0 + 0.45 * v.abs()).clamp(7.0, 30.0);
         let (c, t) = track.point_at(s_car + look);
-        let target = c.add(t.left().scale(offset));
-        let d = target.sub(pos);
+        let target = c.plus(t.left().scale(offset));
+        let d = target.minus(pos);
         let (lx, lz) = (d.dot(f.left()), d.dot(f));
         let alpha = libm::atan2(lx, lz);
         let l = car.settings().wheelbase();

@@ -255,7 +255,7 @@ impl Game {
                 let s = self.race.cars[0].projection.s;
                 let spot = libm::floor(s / 80.0) * 80.0 + 40.0;
                 let (c, t) = self.race.track.point_at(spot);
-                let q = c.add(t.left().scale(self.race.track.barrier_offset + 6.0));
+                let q = c.plus(t.left().scale(self.race.track.barrier_offset + 6.0));
                 let h = wallwheel::Ground::sample(&self.race.track.ground, q.x, q.z)
                     .map_or(0.0, |g| g.height);
                 (vec3(q.x as f32, h as f32 + 7.0, q.z as f32), p, true)
@@ -309,7 +309,7 @@ impl Game {
         let lap = (me.laps_done(track) + 1).min(race.laps);
         let pos = race.position_of(0);
         draw_text(
-            &format!("LAP {lap}/{}   POS {pos}/{}", race.laps, race.cars.len()),
+            format!("LAP {lap}/{}   POS {pos}/{}", race.laps, race.cars.len()),
             22.0,
             40.0,
             32.0,
@@ -321,9 +321,9 @@ impl Game {
         } else {
             Some(race.race_time() - me.lap_start)
         };
-        draw_text(&format!("time {}", t(now)), 22.0, 66.0, 24.0, WHITE);
+        draw_text(format!("time {}", t(now)), 22.0, 66.0, 24.0, WHITE);
         draw_text(
-            &format!("last {}   best {}", t(me.last_lap), t(me.best_lap)),
+            format!("last {}   best {}", t(me.last_lap), t(me.best_lap)),
             22.0,
             92.0,
             24.0,
@@ -333,7 +333,7 @@ impl Game {
         let v = forward_speed(&me.vehicle);
         draw_rectangle(10.0, h - 100.0, 300.0, 90.0, panel);
         draw_text(
-            &format!("{:>3.0} km/h", (v * 3.6).abs()),
+            format!("{:>3.0} km/h", (v * 3.6).abs()),
             22.0,
             h - 55.0,
             48.0,
@@ -345,7 +345,7 @@ impl Game {
         let gear = if me.controls.reverse { "R" } else { "D" };
         let auto = if race.autopilot { "  AUTOPILOT" } else { "" };
         draw_text(
-            &format!("{gear}  {surface}{auto}"),
+            format!("{gear}  {surface}{auto}"),
             22.0,
             h - 24.0,
             24.0,
@@ -355,14 +355,14 @@ impl Game {
         let s = me.vehicle.settings();
         draw_rectangle(w - 330.0, h - 70.0, 320.0, 60.0, panel);
         draw_text(
-            &format!("model {} (M)", me.vehicle.model().name()),
+            format!("model {} (M)", me.vehicle.model().name()),
             w - 320.0,
             h - 44.0,
             22.0,
             WHITE,
         );
         draw_text(
-            &format!(
+            format!(
                 "mu_max {:.2}  v_theta {:.0}  grip {:.1}",
                 s.mu_max, s.v_theta, s.tyre_grip
             ),
@@ -474,7 +474,7 @@ impl Game {
             let t = c.finished.map_or("running".to_string(), fmt_time);
             let best = c.best_lap.map_or("-".to_string(), fmt_time);
             draw_text(
-                &format!("{}. {:<8} {:>9}  best {}", k + 1, c.name, t, best),
+                format!("{}. {:<8} {:>9}  best {}", k + 1, c.name, t, best),
                 x + 16.0,
                 y + 66.0 + 30.0 * k as f32,
                 24.0,

@@ -81,7 +81,7 @@ impl Options {
             autopilot: autopilot >= 1.0,
             ..Options::default()
         };
-        if frames.is_finite() && frames >= 1.0 && frames < 1e12 {
+        if (1.0..1e12).contains(&frames) {
             o.frames = Some(frames as u64);
         }
         if opponents.is_finite() && (0.0..=5.0).contains(&opponents) {

@@ -235,7 +235,7 @@ impl Race {
 
     /// Seconds left on the grid, or `None` once racing.
     pub fn countdown(&self) -> Option<f64> {
-        (self.time < COUNTDOWN).then(|| COUNTDOWN - self.time)
+        (self.time < COUNTDOWN).then_some(COUNTDOWN - self.time)
     }
 
     /// The computer drivers' speed profile (m/s per centre-line sample).
@@ -420,7 +420,7 @@ impl Race {
             let (p, _) = self.track.point_at(s);
             let clear = self.cars.iter().enumerate().all(|(j, c)| {
                 let q = c.vehicle.body().position_ws;
-                j == i || P2::new(q.x, q.z).sub(p).length() > 7.0
+                j == i || P2::new(q.x, q.z).minus(p).length() > 7.0
             });
             if clear {
                 break;
@@ -590,7 +590,7 @@ mod tests {
         let t0 = race.track.samples[10];
         let h = libm::atan2(t0.tangent.x, t0.tangent.z);
         let left = t0.tangent.left();
-        let (a, b) = (t0.pos.add(left.scale(1.6)), t0.pos.add(left.scale(-1.6)));
+        let (a, b) = (t0.pos.plus(left.scale(1.6)), t0.pos.plus(left.scale(-1.6)));
         // Two cars side by side, steered into each other.
         race.cars[0]
             .vehicle

@@ -200,7 +200,7 @@ impl Scenery {
         let n = track.len();
         let at = |i: usize, off: f64| {
             let s = track.sample(i);
-            let p = s.pos.add(s.tangent.left().scale(off));
+            let p = s.pos.plus(s.tangent.left().scale(off));
             let h = g.sample(p.x, p.z).map_or(0.0, |s| s.height);
             vec3(p.x as f32, (h + 0.05) as f32, p.z as f32)
         };

@@ -20,10 +20,10 @@ impl P2 {
     pub const fn new(x: f64, z: f64) -> P2 {
         P2 { x, z }
     }
-    pub fn add(self, o: P2) -> P2 {
+    pub fn plus(self, o: P2) -> P2 {
         P2::new(self.x + o.x, self.z + o.z)
     }
-    pub fn sub(self, o: P2) -> P2 {
+    pub fn minus(self, o: P2) -> P2 {
         P2::new(self.x - o.x, self.z - o.z)
     }
     pub fn scale(self, s: f64) -> P2 {
@@ -182,7 +182,7 @@ impl Track {
         // Arc length of the dense loop, then even resampling.
         let mut acc = vec![0.0];
         for w in dense.windows(2) {
-            let l = acc[acc.len() - 1] + w[1].sub(w[0]).length();
+            let l = acc[acc.len() - 1] + w[1].minus(w[0]).length();
             acc.push(l);
         }
         let total = acc[acc.len() - 1];
@@ -196,16 +196,16 @@ impl Track {
                 j += 1;
             }
             let t = (s - acc[j]) / (acc[j + 1] - acc[j]).max(1e-12);
-            pos.push(dense[j].add(dense[j + 1].sub(dense[j]).scale(t)));
+            pos.push(dense[j].plus(dense[j + 1].minus(dense[j]).scale(t)));
         }
         let samples: Vec<TrackSample> = (0..count)
             .map(|k| {
                 let prev = pos[(k + count - 1) % count];
                 let next = pos[(k + 1) % count];
-                let tangent = next.sub(prev).normalize_or_zero();
+                let tangent = next.minus(prev).normalize_or_zero();
                 // Curvature from the turn of the tangent over two spacings; + = left.
-                let t_in = pos[k].sub(prev).normalize_or_zero();
-                let t_out = next.sub(pos[k]).normalize_or_zero();
+                let t_in = pos[k].minus(prev).normalize_or_zero();
+                let t_out = next.minus(pos[k]).normalize_or_zero();
                 let turn = libm::atan2(t_out.dot(t_in.left()), t_out.dot(t_in));
                 TrackSample {
                     pos: pos[k],
@@ -218,7 +218,7 @@ impl Track {
         let barrier = |side: f64| {
             let points: Vec<P2> = samples
                 .iter()
-                .map(|t| t.pos.add(t.tangent.left().scale(side * barrier_offset)))
+                .map(|t| t.pos.plus(t.tangent.left().scale(side * barrier_offset)))
                 .collect();
             let inward = samples
                 .iter()
@@ -271,9 +271,9 @@ impl Track {
         let t = (s - k as f64 * spacing) / spacing;
         let (a, b) = (self.samples[k], self.samples[(k + 1) % n]);
         (
-            a.pos.add(b.pos.sub(a.pos).scale(t)),
+            a.pos.plus(b.pos.minus(a.pos).scale(t)),
             a.tangent
-                .add(b.tangent.sub(a.tangent).scale(t))
+                .plus(b.tangent.minus(a.tangent).scale(t))
                 .normalize_or_zero(),
         )
     }
@@ -300,9 +300,9 @@ impl Track {
             let i = (start + k) % n;
             let a = self.samples[i].pos;
             let b = self.samples[(i + 1) % n].pos;
-            let ab = b.sub(a);
-            let t = (p.sub(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
-            let d = p.sub(a.add(ab.scale(t)));
+            let ab = b.minus(a);
+            let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
+            let d = p.minus(a.plus(ab.scale(t)));
             let d2 = d.dot(d);
             if d2 < best.0 {
                 best = (d2, i, t);
@@ -312,12 +312,12 @@ impl Track {
         let a = self.samples[i];
         let b = self.samples[(i + 1) % n];
         let spacing = self.length / n as f64;
-        let foot = a.pos.add(b.pos.sub(a.pos).scale(t));
-        let tangent = b.pos.sub(a.pos).normalize_or_zero();
+        let foot = a.pos.plus(b.pos.minus(a.pos).scale(t));
+        let tangent = b.pos.minus(a.pos).normalize_or_zero();
         Projection {
             index: i,
             s: (a.s + t * spacing).rem_euclid(self.length),
-            lateral: p.sub(foot).dot(tangent.left()),
+            lateral: p.minus(foot).dot(tangent.left()),
         }
     }
 
@@ -326,8 +326,8 @@ impl Track {
     pub fn grid_slot(&self, slot: usize) -> (f64, f64, f64) {
         let s = -12.0 - 7.0 * slot as f64;
         let (p, t) = self.point_at(s);
-        let side = if slot % 2 == 0 { 2.5 } else { -2.5 };
-        let q = p.add(t.left().scale(side));
+        let side = if slot.is_multiple_of(2) { 2.5 } else { -2.5 };
+        let q = p.plus(t.left().scale(side));
         (q.x, q.z, libm::atan2(t.x, t.z))
     }
 
@@ -404,7 +404,7 @@ fn build_ground(
     for i in 0..n {
         let a = samples[i].pos;
         let b = samples[(i + 1) % n].pos;
-        let ab = b.sub(a);
+        let ab = b.minus(a);
         let lo_x = ((a.x.min(b.x) - reach - x0) / CELL).max(0.0).floor() as usize;
         let hi_x = (((a.x.max(b.x) + reach - x0) / CELL).ceil() as usize).min(cx);
         let lo_z = ((a.z.min(b.z) - reach - z0) / CELL).max(0.0).floor() as usize;
@@ -412,8 +412,8 @@ fn build_ground(
         for j in lo_z..hi_z {
             for k in lo_x..hi_x {
                 let p = P2::new(x0 + (k as f64 + 0.5) * CELL, z0 + (j as f64 + 0.5) * CELL);
-                let t = (p.sub(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
-                let d = p.sub(a.add(ab.scale(t))).length();
+                let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
+                let d = p.minus(a.plus(ab.scale(t))).length();
                 let cell = &mut dist[j * cx + k];
                 if d < *cell {
                     *cell = d;
@@ -446,7 +446,7 @@ mod tests {
             for j in i + 1..n {
                 let along = t.delta_s(t.samples[i].s, t.samples[j].s).abs();
                 if along > 3.0 * clearance {
-                    let d = t.samples[i].pos.sub(t.samples[j].pos).length();
+                    let d = t.samples[i].pos.minus(t.samples[j].pos).length();
                     assert!(
                         d > clearance,
                         "samples {i} and {j} are {d:.1} m apart (need {clearance} m)"
@@ -479,11 +479,11 @@ mod tests {
         let t = Track::circuit();
         for i in (0..t.len()).step_by(17) {
             let s = t.samples[i];
-            let on = s.pos.add(s.tangent.left().scale(2.0));
+            let on = s.pos.plus(s.tangent.left().scale(2.0));
             let kerb = s
                 .pos
-                .add(s.tangent.left().scale(-(t.half_width + 0.5 * t.kerb_width)));
-            let off = s.pos.add(s.tangent.left().scale(t.half_width + 5.0));
+                .plus(s.tangent.left().scale(-(t.half_width + 0.5 * t.kerb_width)));
+            let off = s.pos.plus(s.tangent.left().scale(t.half_width + 5.0));
             let kind = |p: P2| t.ground.sample(p.x, p.z).unwrap().surface.kind;
             assert_eq!(kind(on), SurfaceKind::Asphalt, "sample {i}");
             assert_eq!(kind(kerb), SurfaceKind::Concrete, "sample {i}");
@@ -496,7 +496,7 @@ mod tests {
         let t = Track::circuit();
         for s in [0.0, 13.0, 250.5, t.length - 1.0] {
             let (p, tan) = t.point_at(s);
-            let q = p.add(tan.left().scale(-3.0));
+            let q = p.plus(tan.left().scale(-3.0));
             for hint in [None, Some(t.index_at(s) + 5)] {
                 let pr = t.project(q, hint);
                 assert!(t.delta_s(pr.s, s).abs() < 0.3, "s {s}: got {}", pr.s);

@@ -261,6 +261,8 @@ struct CornerRows {
 
 /// Friction of the chassis scraping the ground, as a fraction of the surface's.
 const CHASSIS_FRICTION: f64 = 0.5;
+/// At most this many ground samples along a wheel's path in one step (sweep).
+const MAX_SWEEP_SAMPLES: f64 = 32.0;
 /// A chassis corner within this distance of the ground gets a speculative contact (m).
 const SPECULATIVE: f64 = 0.05;
 
@@ -403,7 +405,7 @@ impl Vehicle {
             crate::kinematic::step(self, ground, &c, &steer, dt);
         } else {
             self.external_forces(dt);
-            let contacts = self.query_wheels(ground, &steer);
+            let contacts = self.query_wheels(ground, &steer, dt);
             let mut wheels = self.wheel_rows(&contacts, &c, &steer, dt);
             let mut corners = self.corner_rows(ground);
             match self.model {
@@ -461,6 +463,7 @@ impl Vehicle {
         &self,
         ground: &G,
         steer: &[f64; 4],
+        dt: f64,
     ) -> [Option<WheelContact>; 4] {
         let s = &self.settings;
         let b = &self.state.body;
@@ -505,6 +508,38 @@ impl Vehicle {
                             normal = (center - ground_pt).normalize_or_zero();
                             point = Some(ground_pt);
                         }
+                    }
+                }
+            }
+            // Sweep: at speed a wheel moves more than its footprint in one step, so a curb
+            // between two steps' queries would pass unseen. Sample the ground every half radius
+            // along the path the wheel came along this step; a rise above the chord between the
+            // path's two ends (so a steady slope adds nothing) counts as under the wheel now,
+            // pushing along that sample's normal.
+            let v = b.velocity_at(rest_center);
+            let travel = libm::sqrt(v.x * v.x + v.z * v.z) * dt;
+            let spacing = 0.5 * r;
+            if travel > spacing {
+                let back = Vec3::new(-v.x, 0.0, -v.z).normalize_or_zero();
+                let start = rest_center + back * travel;
+                if let Some(g0) = ground.sample(start.x, start.z) {
+                    let base = (r - (mount - q).dot(g.normal_ws)) / dn;
+                    let samples = libm::floor(travel / spacing).min(MAX_SWEEP_SAMPLES);
+                    let mut k = 1.0;
+                    while k <= samples {
+                        let d = k * spacing;
+                        let p = rest_center + back * d;
+                        if let Some(gp) = ground.sample(p.x, p.z) {
+                            let chord = g.height + (g0.height - g.height) * (d / travel);
+                            let excess = gp.height - chord;
+                            let lp = base - excess * g.normal_ws.y / -dn;
+                            if excess > 0.0 && lp < length && gp.normal_ws.y > 0.2 {
+                                length = lp;
+                                normal = gp.normal_ws;
+                                point = None;
+                            }
+                        }
+                        k += 1.0;
                     }
                 }
             }

@@ -1,0 +1,218 @@
+//! Extreme driving, narrated: the failures users report in every engine must not happen here.
+
+use wallwheel::ground::Heightfield;
+use wallwheel::math::{Quat, Vec3};
+use wallwheel::{Controls, Ground, Model, Plane, Surface, Vehicle, VehicleSettings};
+
+const DT: f64 = 1.0 / 120.0;
+
+fn car(model: Model, ground: &impl Ground, heading: f64, speed: f64) -> Vehicle {
+    let mut v = Vehicle::new(VehicleSettings::bmw320i(), model).unwrap();
+    v.place(ground, 0.0, 0.0, heading, speed).unwrap();
+    v
+}
+
+fn finite(v: &Vehicle) -> bool {
+    let b = v.body();
+    b.position_ws.is_finite()
+        && b.velocity_ws.is_finite()
+        && b.angular_velocity_ws.is_finite()
+        && b.orientation.is_finite()
+}
+
+/// How far the lowest chassis corner is below the terrain (m, 0 when none is).
+fn chassis_penetration(v: &Vehicle, ground: &impl Ground) -> f64 {
+    v.chassis_corners_ws()
+        .iter()
+        .filter_map(|c| ground.sample(c.x, c.z).map(|g| g.height - c.y))
+        .fold(0.0, f64::max)
+}
+
+/// At 100 m/s a wheel moves 0.83 m per 120 Hz step, nearly three times the depth of a 0.3 m curb
+/// strip 0.1 m high. Every wheel must still feel it (its suspension compresses at least 5 cm
+/// more than at rest: the query sweeps the path the wheel came along), and the car rides on.
+#[test]
+fn curb_at_100_m_s_is_felt_by_every_wheel() {
+    let hf = Heightfield::curb(20.0, 200.0, 100.0, 0.3, 0.1, 0.1).unwrap();
+    let mut v = car(Model::Default, &hf, 0.0, 100.0);
+    let rest: Vec<f64> = {
+        let mut w = v.clone();
+        w.step(&hf, &Controls::default(), DT).unwrap();
+        w.telemetry().iter().map(|t| t.suspension_length).collect()
+    };
+    let mut shortest = [f64::INFINITY; 4];
+    let mut worst: f64 = 0.0;
+    for _ in 0..150 {
+        v.step(&hf, &Controls::default(), DT).unwrap();
+        assert!(finite(&v));
+        for (i, t) in v.telemetry().iter().enumerate() {
+            if t.in_contact {
+                shortest[i] = shortest[i].min(t.suspension_length);
+            }
+        }
+        worst = worst.max(chassis_penetration(&v, &hf));
+    }
+    for i in 0..4 {
+        assert!(
+            rest[i] - shortest[i] > 0.05,
+            "wheel {i}: rest {} shortest {}",
+            rest[i],
+            shortest[i]
+        );
+    }
+    assert!(worst < 0.05, "chassis {worst} m into the ground");
+    assert!(v.body().position_ws.z > 110.0, "the car rode on");
+    assert!(v.body().axes_ws().1.y > 0.9, "upright");
+}
+
+/// Dropped from 5 m (it lands at 9.9 m/s), the car bottoms out on its chassis without passing
+/// through the ground and comes to rest on its wheels.
+#[test]
+fn landing_a_jump_from_5_m() {
+    let ground = Plane::flat();
+    let mut v = car(Model::Default, &ground, 0.0, 10.0);
+    let mut s = v.snapshot();
+    s.body.position_ws.y += 5.0;
+    v.restore(&s);
+    let mut worst: f64 = 0.0;
+    for _ in 0..600 {
+        v.step(
+            &ground,
+            &Controls {
+                brake: 1.0,
+                ..Default::default()
+            },
+            DT,
+        )
+        .unwrap();
+        assert!(finite(&v));
+        worst = worst.max(chassis_penetration(&v, &ground));
+    }
+    assert!(worst < 0.05, "chassis {worst} m into the ground");
+    assert!(v.body().velocity_ws.length() < 0.05, "at rest");
+    assert!(
+        v.telemetry().iter().all(|w| w.in_contact),
+        "on its four wheels"
+    );
+}
+
+/// Driving off the edge of a heightfield: outside it there is no ground (documented), so the
+/// car falls freely; nothing panics, nothing becomes NaN.
+#[test]
+fn driving_off_the_edge_of_the_heightfield_falls_freely() {
+    let hf = Heightfield::slope(40.0, 1.0, 0.0, Surface::ASPHALT).unwrap();
+    let mut v = car(Model::Default, &hf, 0.0, 20.0);
+    let mut fell = false;
+    for _ in 0..600 {
+        v.step(
+            &hf,
+            &Controls {
+                throttle: 0.5,
+                ..Default::default()
+            },
+            DT,
+        )
+        .unwrap();
+        assert!(finite(&v));
+        if v.body().position_ws.z > 25.0 {
+            fell |= v.telemetry().iter().all(|w| !w.in_contact) && v.body().velocity_ws.y < -1.0;
+        }
+    }
+    assert!(fell);
+    assert!(v.body().position_ws.y < -50.0);
+}
+
+/// A full-lock handbrake turn at 60 m/s: the car spins, slides and slows; it never gains
+/// energy and nothing becomes NaN.
+#[test]
+fn full_lock_handbrake_spin_at_60_m_s() {
+    let ground = Plane::flat();
+    for model in [Model::Default, Model::Pacejka, Model::Paper] {
+        let mut v = car(model, &ground, 0.0, 60.0);
+        let c = Controls {
+            steer: 1.0,
+            handbrake: true,
+            ..Default::default()
+        };
+        let energy =
+            |v: &Vehicle| v.body().kinetic_energy() + v.body().mass * 9.81 * v.body().position_ws.y;
+        let mut prev = energy(&v);
+        let mut yaw_travel = 0.0;
+        for _ in 0..600 {
+            v.step(&ground, &c, DT).unwrap();
+            assert!(finite(&v), "{model:?}");
+            let e = energy(&v);
+            assert!(
+                e <= prev + 1e-5 * 2e6,
+                "{model:?}: energy rose {prev} -> {e}"
+            );
+            prev = e;
+            yaw_travel += v.body().angular_velocity_ws.y.abs() * DT;
+        }
+        assert!(v.body().velocity_ws.length() < 50.0, "{model:?}: it slowed");
+        assert!(yaw_travel > 1.0, "{model:?}: it turned {yaw_travel} rad");
+        assert!(chassis_penetration(&v, &ground) < 0.05, "{model:?}");
+    }
+}
+
+/// Dropped upside down at speed, sliding on its roof: the roof holds it up and friction stops it.
+#[test]
+fn upside_down_slide_stops_on_the_roof() {
+    let ground = Plane::flat();
+    let mut v = car(Model::Default, &ground, 0.0, 15.0);
+    let mut s = v.snapshot();
+    s.body.orientation =
+        Quat::from_axis_angle(Vec3::Z, std::f64::consts::PI).mul_quat(s.body.orientation);
+    s.body.position_ws.y += 1.2;
+    v.restore(&s);
+    let mut worst: f64 = 0.0;
+    for _ in 0..1200 {
+        v.step(
+            &ground,
+            &Controls {
+                throttle: 1.0,
+                ..Default::default()
+            },
+            DT,
+        )
+        .unwrap();
+        worst = worst.max(chassis_penetration(&v, &ground));
+    }
+    assert!(worst < 0.03, "roof {worst} m into the ground");
+    assert!(
+        v.body().velocity_ws.length() < 0.01,
+        "stopped: {:?}",
+        v.body().velocity_ws
+    );
+}
+
+/// Parked on 15° facing uphill, downhill and across, for every step size from 30 to 1000 Hz:
+/// under 1 mm/s of creep in default mode.
+#[test]
+fn parked_on_15_degrees_holds_at_every_step_size() {
+    let ground = Plane::new(15f64.to_radians(), Surface::ASPHALT);
+    for dt in [1.0 / 30.0, 1.0 / 60.0, 1.0 / 240.0, 1.0 / 1000.0] {
+        for heading in [
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+        ] {
+            let mut v = car(Model::Default, &ground, heading, 0.0);
+            let c = Controls {
+                brake: 1.0,
+                ..Default::default()
+            };
+            let n = (3.0 / dt) as usize;
+            for _ in 0..n {
+                v.step(&ground, &c, dt).unwrap();
+            }
+            let start = v.body().position_ws;
+            let n = (10.0 / dt) as usize;
+            for _ in 0..n {
+                v.step(&ground, &c, dt).unwrap();
+            }
+            let creep = (v.body().position_ws - start).length() / 10.0;
+            assert!(creep < 1e-3, "dt {dt} heading {heading}: {creep} m/s");
+        }
+    }
+}

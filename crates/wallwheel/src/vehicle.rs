@@ -261,8 +261,15 @@ struct CornerRows {
 
 /// Friction of the chassis scraping the ground, as a fraction of the surface's.
 const CHASSIS_FRICTION: f64 = 0.5;
+/// Largest distance (m) a chassis point may travel in one substep; longer steps are split.
+const MAX_TRAVEL: f64 = 0.5;
+/// At most this many substeps in one step.
+const MAX_SUBSTEPS: u32 = 64;
 /// At most this many ground samples along a wheel's path in one step (sweep).
 const MAX_SWEEP_SAMPLES: f64 = 32.0;
+/// A chassis corner moving farther than this in one step also looks at the terrain where it
+/// will be (m).
+const LOOKAHEAD: f64 = 0.1;
 /// A chassis corner within this distance of the ground gets a speculative contact (m).
 const SPECULATIVE: f64 = 0.05;
 
@@ -364,15 +371,45 @@ impl Vehicle {
         }
         let g = ground.sample(x, z).ok_or(PlaceError::NoGround { x, z })?;
         let d = &self.derived;
-        let orientation = Quat::from_rotation_arc(Vec3::Y, g.normal_ws)
-            .mul_quat(Quat::from_yaw(heading))
+        let yaw = Quat::from_yaw(heading);
+        // Fit the ground under the four wheels (on curved terrain the normal under the centre
+        // of mass alone would tilt the car into a hill), falling back to that normal.
+        let feet = d.mounts_vs.map(|m| {
+            let p = Vec3::new(x, g.height, z) + yaw.rotate(Vec3::new(m.x, 0.0, m.z));
+            ground
+                .sample(p.x, p.z)
+                .map(|s| Vec3::new(p.x, s.height, p.z))
+        });
+        let (mut normal, mut foot) = (g.normal_ws, Vec3::new(x, g.height, z));
+        if let [Some(fl), Some(fr), Some(rl), Some(rr)] = feet {
+            let n = (fl - rr).cross(fr - rl);
+            let n = if n.y < 0.0 { -n } else { n };
+            if let Some(n) = n.try_normalize().filter(|n| n.y > 0.2) {
+                normal = n;
+                // The fitted plane's height under (x, z).
+                let c = (fl + fr + rl + rr) * 0.25;
+                foot = Vec3::new(x, c.y - (n.x * (x - c.x) + n.z * (z - c.z)) / n.y, z);
+            }
+        }
+        let orientation = Quat::from_rotation_arc(Vec3::Y, normal)
+            .mul_quat(yaw)
             .mul_quat(Quat::from_axis_angle(Vec3::X, d.ride_pitch));
         let b = &mut self.state.body;
         b.orientation = orientation;
-        b.position_ws = Vec3::new(x, g.height, z) + g.normal_ws * d.ride_height;
+        b.position_ws = foot + normal * d.ride_height;
+        // Lift the car clear where the chassis box would start inside the terrain.
+        let dig = d
+            .corners_vs
+            .iter()
+            .filter_map(|c| {
+                let p = b.point_ws(*c);
+                ground.sample(p.x, p.z).map(|s| s.height - p.y)
+            })
+            .fold(0.0, f64::max);
+        b.position_ws.y += dig;
         let forward = orientation
             .rotate(Vec3::Z)
-            .reject(g.normal_ws)
+            .reject(normal)
             .normalize_or_zero();
         b.velocity_ws = forward * speed;
         b.angular_velocity_ws = Vec3::ZERO;
@@ -404,20 +441,82 @@ impl Vehicle {
         if self.model.is_kinematic() {
             crate::kinematic::step(self, ground, &c, &steer, dt);
         } else {
-            self.external_forces(dt);
-            let contacts = self.query_wheels(ground, &steer, dt);
-            let mut wheels = self.wheel_rows(&contacts, &c, &steer, dt);
-            let mut corners = self.corner_rows(ground);
-            match self.model {
-                Model::Paper => self.solve_paper(&mut wheels, &mut corners, dt),
-                _ => self.solve_iterated(&mut wheels, &mut corners, dt),
+            let n = self.substeps(dt);
+            let h = dt / n as f64;
+            self.impulse_step(ground, &c, &steer, h);
+            if n > 1 {
+                // Telemetry covers the whole step: impulses add up, a wheel touched or slid if it
+                // did in any substep, the rest is the last substep's.
+                let mut sum = self.telemetry;
+                for _ in 1..n {
+                    self.impulse_step(ground, &c, &steer, h);
+                    for (acc, t) in sum.iter_mut().zip(&self.telemetry) {
+                        let total = [
+                            acc.normal_impulse + t.normal_impulse,
+                            acc.lateral_impulse + t.lateral_impulse,
+                            acc.longitudinal_impulse + t.longitudinal_impulse,
+                        ];
+                        let (touched, slid, grip) = (
+                            acc.in_contact || t.in_contact,
+                            acc.sliding || t.sliding,
+                            acc.grip_use.max(t.grip_use),
+                        );
+                        *acc = *t;
+                        [
+                            acc.normal_impulse,
+                            acc.lateral_impulse,
+                            acc.longitudinal_impulse,
+                        ] = total;
+                        (acc.in_contact, acc.sliding, acc.grip_use) = (touched, slid, grip);
+                        acc.load = acc.normal_impulse / dt;
+                    }
+                }
+                self.telemetry = sum;
             }
-            let slip = self.contact_velocities(&contacts, &wheels);
-            self.state.body.integrate_position(dt);
-            self.write_telemetry(&contacts, &wheels, &slip, &steer, dt);
         }
         self.state.time += dt;
         Ok(())
+    }
+
+    /// How many equal substeps this step needs so that no point of the chassis travels more
+    /// than [`MAX_TRAVEL`] in one: a fast car's contacts then see the terrain it crosses.
+    /// Default mode's wall is step-size invariant, so splitting a step changes no handling.
+    fn substeps(&self, dt: f64) -> u32 {
+        let b = &self.state.body;
+        let reach = self
+            .derived
+            .corners_vs
+            .iter()
+            .map(|c| c.length())
+            .fold(0.0, f64::max);
+        let travel = (b.velocity_ws.length() + b.angular_velocity_ws.length() * reach) * dt;
+        let n = libm::ceil(travel / MAX_TRAVEL);
+        if n > 1.0 {
+            (n as u32).min(MAX_SUBSTEPS)
+        } else {
+            1
+        }
+    }
+
+    /// One step of the impulse models (default, paper, pacejka): the stages in order.
+    fn impulse_step<G: Ground + ?Sized>(
+        &mut self,
+        ground: &G,
+        c: &Controls,
+        steer: &[f64; 4],
+        dt: f64,
+    ) {
+        self.external_forces(dt);
+        let contacts = self.query_wheels(ground, steer, dt);
+        let mut wheels = self.wheel_rows(&contacts, c, steer, dt);
+        let mut corners = self.corner_rows(ground, dt);
+        match self.model {
+            Model::Paper => self.solve_paper(&mut wheels, &mut corners, dt),
+            _ => self.solve_iterated(&mut wheels, &mut corners, dt),
+        }
+        let slip = self.contact_velocities(&contacts, &wheels);
+        self.state.body.integrate_position(dt);
+        self.write_telemetry(&contacts, &wheels, &slip, steer, dt);
     }
 
     // ---- stage 1: steering ----
@@ -636,18 +735,36 @@ impl Vehicle {
         }
     }
 
-    fn corner_rows<G: Ground + ?Sized>(&self, ground: &G) -> Vec<CornerRows> {
+    /// Chassis box corners touching the ground, or close enough to touch it within this step
+    /// (speculative: closer than [`SPECULATIVE`] plus the corner's approach speed × dt).
+    fn corner_rows<G: Ground + ?Sized>(&self, ground: &G, dt: f64) -> [Option<CornerRows>; 8] {
         let b = &self.state.body;
         let inv_i = b.inv_inertia_ws();
-        let mut out = Vec::new();
-        for c in &self.derived.corners_vs {
+        let mut out = [None; 8];
+        for (slot, c) in out.iter_mut().zip(&self.derived.corners_vs) {
             let p = b.point_ws(*c);
             let Some(g) = ground.sample(p.x, p.z) else {
                 continue;
             };
-            let n = g.normal_ws;
-            let sep = (p.y - g.height) * n.y;
-            if sep > SPECULATIVE {
+            let mut n = g.normal_ws;
+            let mut sep = (p.y - g.height) * n.y;
+            let mut surface = g.surface;
+            let vp = b.velocity_at(p);
+            // Look ahead: where the corner will be at the end of the step, the terrain may rise
+            // above the plane under it now (a crest). The plane there, extrapolated back to the
+            // corner, gives the tighter separation.
+            let ahead = p + vp * dt;
+            if (ahead - p).length_squared() > LOOKAHEAD * LOOKAHEAD {
+                if let Some(ga) = ground.sample(ahead.x, ahead.z) {
+                    let qa = Vec3::new(ahead.x, ga.height, ahead.z);
+                    let sep_a = (p - qa).dot(ga.normal_ws);
+                    if sep_a < sep {
+                        (n, sep, surface) = (ga.normal_ws, sep_a, ga.surface);
+                    }
+                }
+            }
+            let approach = -vp.dot(n);
+            if sep > SPECULATIVE + approach.max(0.0) * dt {
                 continue;
             }
             let t1 = if libm::fabs(n.x) < 0.9 {
@@ -658,12 +775,12 @@ impl Vehicle {
             .reject(n)
             .normalize_or_zero();
             let t2 = n.cross(t1);
-            out.push(CornerRows {
+            *slot = Some(CornerRows {
                 normal: Row::new(b, &inv_i, p, n),
                 t1: Row::new(b, &inv_i, p, t1),
                 t2: Row::new(b, &inv_i, p, t2),
                 separation: sep,
-                friction: g.surface.friction * CHASSIS_FRICTION,
+                friction: surface.friction * CHASSIS_FRICTION,
                 acc: [0.0; 3],
             });
         }
@@ -681,9 +798,9 @@ impl Vehicle {
         };
     }
 
-    fn solve_corners(&mut self, corners: &mut [CornerRows], soft: &Softness, dt: f64) {
+    fn solve_corners(&mut self, corners: &mut [Option<CornerRows>; 8], soft: &Softness, dt: f64) {
         let body = &mut self.state.body;
-        for k in corners.iter_mut() {
+        for k in corners.iter_mut().flatten() {
             k.acc[0] = solve_contact(&k.normal, body, k.separation, soft, dt, k.acc[0]);
             // Coulomb friction, clamped to the disk |λ_t| ≤ μ λ_n.
             let limit = k.friction * k.acc[0];
@@ -707,10 +824,10 @@ impl Vehicle {
     fn solve_iterated(
         &mut self,
         wheels: &mut [Option<WheelRows>; 4],
-        corners: &mut [CornerRows],
+        corners: &mut [Option<CornerRows>; 8],
         dt: f64,
     ) {
-        let soft = Softness::new((0.25 / dt).min(30.0), 10.0, dt);
+        let soft = contact_softness(dt);
         let s = self.settings.clone();
         if s.warm_start {
             for (w, st) in wheels.iter_mut().zip(&self.state.wheels) {
@@ -792,10 +909,10 @@ impl Vehicle {
     fn solve_paper(
         &mut self,
         wheels: &mut [Option<WheelRows>; 4],
-        corners: &mut [CornerRows],
+        corners: &mut [Option<CornerRows>; 8],
         dt: f64,
     ) {
-        let soft = Softness::new((0.25 / dt).min(30.0), 10.0, dt);
+        let soft = contact_softness(dt);
         for _ in 0..self.settings.solver_iterations {
             self.solve_corners(corners, &soft, dt);
             for w in wheels.iter_mut().flatten() {
@@ -832,6 +949,11 @@ impl Vehicle {
             w.acc[2] = 0.5 * (a[i][1] + b[i][1]);
             w.long.apply(body, w.acc[1]);
             w.lat.apply(body, w.acc[2]);
+        }
+        // The unbounded walls can spin a rolling car into the ground after the contacts were
+        // solved: solve the chassis contacts once more so the step ends non-penetrating.
+        for _ in 0..self.settings.solver_iterations {
+            self.solve_corners(corners, &soft, dt);
         }
         for st in self.state.wheels.iter_mut() {
             st.impulse = [0.0; 3];
@@ -977,4 +1099,12 @@ impl Vehicle {
     pub fn chassis_corners_ws(&self) -> [Vec3; 8] {
         self.derived.corners_vs.map(|c| self.state.body.point_ws(c))
     }
+}
+
+/// Softness of the chassis-corner and rigid-wheel contacts: a stiff spring (at most 60 Hz,
+/// at most half the step rate), critically damped. One body against static ground needs none
+/// of the heavy damping that stacking does, and a stiffer contact lets a bottoming car dig in
+/// less.
+fn contact_softness(dt: f64) -> Softness {
+    Softness::new((0.5 / dt).min(60.0), 1.0, dt)
 }

@@ -29,8 +29,10 @@ fn chassis_penetration(v: &Vehicle, ground: &impl Ground) -> f64 {
 }
 
 /// At 100 m/s a wheel moves 0.83 m per 120 Hz step, nearly three times the depth of a 0.3 m curb
-/// strip 0.1 m high. Every wheel must still feel it (its suspension compresses at least 5 cm
-/// more than at rest: the query sweeps the path the wheel came along), and the car rides on.
+/// strip 0.1 m high. Every wheel must still feel it: its load rises by at least 20% for a step
+/// (measured: the front wheels bottom out at over 20× their static load, the rears, already
+/// unloaded by the pitch, reach 1.3×; with the sweep switched off the rear wheels never see the
+/// curb, their peak load equals the static load). The car rides on.
 #[test]
 fn curb_at_100_m_s_is_felt_by_every_wheel() {
     let hf = Heightfield::curb(20.0, 200.0, 100.0, 0.3, 0.1, 0.1).unwrap();
@@ -38,26 +40,24 @@ fn curb_at_100_m_s_is_felt_by_every_wheel() {
     let rest: Vec<f64> = {
         let mut w = v.clone();
         w.step(&hf, &Controls::default(), DT).unwrap();
-        w.telemetry().iter().map(|t| t.suspension_length).collect()
+        w.telemetry().iter().map(|t| t.load).collect()
     };
-    let mut shortest = [f64::INFINITY; 4];
+    let mut peak = [0.0f64; 4];
     let mut worst: f64 = 0.0;
     for _ in 0..150 {
         v.step(&hf, &Controls::default(), DT).unwrap();
         assert!(finite(&v));
         for (i, t) in v.telemetry().iter().enumerate() {
-            if t.in_contact {
-                shortest[i] = shortest[i].min(t.suspension_length);
-            }
+            peak[i] = peak[i].max(t.load);
         }
         worst = worst.max(chassis_penetration(&v, &hf));
     }
     for i in 0..4 {
         assert!(
-            rest[i] - shortest[i] > 0.05,
-            "wheel {i}: rest {} shortest {}",
+            peak[i] > 1.2 * rest[i],
+            "wheel {i}: rest load {} N, peak {} N",
             rest[i],
-            shortest[i]
+            peak[i]
         );
     }
     assert!(worst < 0.05, "chassis {worst} m into the ground");

@@ -108,25 +108,32 @@ pub fn solve_contact(
 /// `λ = −dt (k (C + dt Ċ₂) + c Ċ₂)` with `Ċ₂` the velocity after the impulse (implicit Euler,
 /// stable at any step). Per iteration (Catto's soft constraint with physical k and c):
 /// `Δλ = −(Ċ + bias + γ λ) / (n·Kn + γ)`, `γ = 1/(dt (dt k + c))`, `bias = k C / (dt k + c)`.
+///
+/// The force is capped at `max_force` (N), as a real damper's blow-off valve caps it at high
+/// shaft speed: without a wheel mass to absorb it, a curb hit at speed would otherwise throw the
+/// body upward (a 0.1 m curb at 100 m/s launched the car at 18 m/s before the cap).
 #[derive(Clone, Copy, Debug)]
 pub struct Spring {
     pub gamma: f64,
     pub bias: f64,
+    /// Largest impulse in one step (N·s).
+    pub max_impulse: f64,
 }
 
 impl Spring {
-    pub fn new(k: f64, c: f64, c_err: f64, dt: f64) -> Spring {
+    pub fn new(k: f64, c: f64, c_err: f64, max_force: f64, dt: f64) -> Spring {
         let h = dt * (dt * k + c);
         Spring {
             gamma: 1.0 / h,
             bias: k * c_err / (dt * k + c),
+            max_impulse: max_force * dt,
         }
     }
 
     pub fn solve(&self, row: &Row, body: &mut RigidBody, acc: f64) -> f64 {
         let vn = row.velocity(body);
         let delta = -(vn + self.bias + self.gamma * acc) / (row.inv_mass + self.gamma);
-        let new = (acc + delta).max(0.0);
+        let new = (acc + delta).clamp(0.0, self.max_impulse);
         row.apply(body, new - acc);
         new
     }

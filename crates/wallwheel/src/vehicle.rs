@@ -261,6 +261,9 @@ struct CornerRows {
 
 /// Friction of the chassis scraping the ground, as a fraction of the surface's.
 const CHASSIS_FRICTION: f64 = 0.5;
+/// Shaft speed (m/s) above which the damper force stops growing: the suspension force is capped
+/// at `k·L0 + c·DAMPER_BLOWOFF` (for the bmw320i 15.2 kN a wheel, 5× its static load).
+const DAMPER_BLOWOFF: f64 = 2.0;
 /// Largest distance (m) a chassis point may travel in one substep; longer steps are split.
 const MAX_TRAVEL: f64 = 0.5;
 /// At most this many substeps in one step.
@@ -695,6 +698,8 @@ impl Vehicle {
                 s.suspension_stiffness,
                 s.suspension_damping,
                 k.length - s.suspension_rest_length,
+                s.suspension_stiffness * s.suspension_rest_length
+                    + s.suspension_damping * DAMPER_BLOWOFF,
                 dt,
             );
             out[i] = Some(WheelRows {

@@ -396,7 +396,7 @@ mod tests {
             (Vec3::X, 0.3),
             (Vec3::Y, 3.1),
             (Vec3::new(1.0, -1.0, 2.0), -2.5),
-            (Vec3::Z, 3.14159),
+            (Vec3::Z, std::f64::consts::PI - 1e-3),
         ] {
             let q = Quat::from_axis_angle(axis.normalize_or_zero(), angle);
             let m = q.to_mat3();

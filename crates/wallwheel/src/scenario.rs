@@ -603,7 +603,7 @@ impl Cx<'_> {
                 let cell = f.num(
                     "cell",
                     Some(0.1),
-                    |v| v >= 0.01 && v <= 10.0,
+                    |v| (0.01..=10.0).contains(&v),
                     "in [0.01, 10] (m)",
                 )?;
                 Terrain::Heightfield(f.hf(Heightfield::bumpy_road(length, width, h, bl, sp, cell))?)
@@ -642,7 +642,7 @@ impl Cx<'_> {
                 let cell = f.num(
                     "cell",
                     Some(0.05),
-                    |v| v >= 0.01 && v <= 10.0,
+                    |v| (0.01..=10.0).contains(&v),
                     "in [0.01, 10] (m)",
                 )?;
                 Terrain::Heightfield(
@@ -653,13 +653,13 @@ impl Cx<'_> {
                 let nx = f.num(
                     "nx",
                     None,
-                    |v| v >= 2.0 && v <= 4096.0 && v.fract() == 0.0,
+                    |v| (2.0..=4096.0).contains(&v) && v.fract() == 0.0,
                     "a whole number in [2, 4096]",
                 )? as usize;
                 let nz = f.num(
                     "nz",
                     None,
-                    |v| v >= 2.0 && v <= 4096.0 && v.fract() == 0.0,
+                    |v| (2.0..=4096.0).contains(&v) && v.fract() == 0.0,
                     "a whole number in [2, 4096]",
                 )? as usize;
                 let cell = f.num("cell", None, |v| v > 0.0 && v <= 1000.0, "in (0, 1000] (m)")?;
@@ -760,7 +760,7 @@ impl Cx<'_> {
                 self.number(
                     v,
                     &name("steer"),
-                    |x| x.abs() <= 1.5707963267948966,
+                    |x| x.abs() <= core::f64::consts::FRAC_PI_2,
                     "in [-pi/2, pi/2] (rad; the car clamps it to its max_steer)",
                 )
             })?;
@@ -947,7 +947,7 @@ impl Fields<'_, '_> {
     }
 
     fn finish(&self) -> Result<(), ScenarioError> {
-        for (k, _) in &self.map {
+        for k in self.map.keys() {
             if !self.used.iter().any(|u| u == k.get_ref()) {
                 return Err(self.cx.err(
                     k.span(),

@@ -269,20 +269,21 @@ impl VehicleSettings {
         }
     }
 
-    /// A light, powerful, grippy rear-drive game car that drifts above about 30 m/s.
+    /// A light, powerful, grippy rear-drive game car: low (CG 0.43 m) and wide (1.7 m track).
     pub fn sport() -> Self {
         VehicleSettings {
             mass: 1200.0,
             inertia: [0.0, 0.0, 0.0],
-            chassis_size: [1.9, 1.0, 4.4],
-            chassis_offset: [0.0, 0.12, 0.0],
+            // CG 0.43 m above the ground; box from 0.12 m to 1.3 m.
+            chassis_size: [1.9, 1.18, 4.4],
+            chassis_offset: [0.0, 0.28, 0.0],
             cg_to_front: 1.25,
             cg_to_rear: 1.35,
-            track_front: 1.6,
-            track_rear: 1.6,
+            track_front: 1.7,
+            track_rear: 1.7,
             wheel_radius: 0.33,
-            mount_height: 0.0,
-            suspension_rest_length: 0.3,
+            mount_height: 0.05,
+            suspension_rest_length: 0.22,
             suspension_stiffness: 45_000.0,
             suspension_damping: 4_000.0,
             engine_force: 9_000.0,
@@ -349,7 +350,7 @@ impl VehicleSettings {
     /// Suspension mount of wheel `i` (0 FL, 1 FR, 2 RL, 3 RR), vehicle frame (m).
     pub fn mount_vs(&self, i: usize) -> crate::math::Vec3 {
         let front = i < 2;
-        let left = i % 2 == 0;
+        let left = i.is_multiple_of(2);
         let half_track = 0.5
             * if front {
                 self.track_front

@@ -99,12 +99,9 @@ impl VehicleState {
             k += 8;
         });
         let b = &s.body;
-        if !ok
-            || !(b.mass > 0.0
-                && b.inertia_vs.x > 0.0
-                && b.inertia_vs.y > 0.0
-                && b.inertia_vs.z > 0.0)
-        {
+        let positive =
+            b.mass > 0.0 && b.inertia_vs.x > 0.0 && b.inertia_vs.y > 0.0 && b.inertia_vs.z > 0.0;
+        if !(ok && positive) {
             return Err(SnapshotError::BadValue);
         }
         Ok(s)

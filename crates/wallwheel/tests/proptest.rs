@@ -42,7 +42,7 @@ fn terrain(seed: [f64; 9], cell: f64) -> Heightfield {
             let (a, f, phase) = (
                 seed[3 * k] * 1.5,
                 0.4 / (1.0 + 3.0 * seed[3 * k + 1]),
-                seed[3 * k + 2] * 6.28,
+                seed[3 * k + 2] * std::f64::consts::TAU,
             );
             let dir = phase;
             y += a * (f * (x * dir.cos() + z * dir.sin()) + phase).sin();

@@ -110,7 +110,8 @@ impl Ai {
                 offset += if side > 0.0 { -2.5 } else { 2.5 };
             }
         }
-        let offset = offset.clamp(-(track.half_width - 1.5), track.half_width - 1.5);
+        let road = track.sample(here.index);
+        let offset = offset.clamp(-(road.width[1] - 1.5), road.width[0] - 1.5);
         // Pure pursuit toward a point ahead on the line.
         let look = (5.0 + 0.45 * v.abs()).clamp(7.0, 30.0);
         let (c, t) = track.point_at(s_car + look);

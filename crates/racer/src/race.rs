@@ -396,7 +396,9 @@ impl Race {
                     Some(g) => b.position_ws.y < g.height - 2.0,
                     None => true,
                 };
-            let escaped = car.projection.lateral.abs() > track.barrier_offset + 3.0;
+            let lat = car.projection.lateral;
+            let road = track.sample(car.projection.index);
+            let escaped = lat > road.barrier[0] + 3.0 || -lat > road.barrier[1] + 3.0;
             let computer = car.pilot == Pilot::Computer || self.autopilot || car.finished.is_some();
             let mut stalled = false;
             if t_race - car.watchdog.1 >= WATCHDOG_TIME {
@@ -534,10 +536,26 @@ mod tests {
         let mut race = Race::new(0, Model::Default).unwrap();
         race.autopilot = true;
         let mut t = 0.0;
+        let crest = crate::track::SECTIONS[0];
+        let (mut airborne, mut landed) = (false, false);
         while race.cars[0].laps_done(&race.track) < 1 && t < 150.0 {
             race.tick(Controls::default());
             t += DT;
+            let c = &race.cars[0];
+            let s = c.projection.s;
+            let contacts = c
+                .vehicle
+                .telemetry()
+                .iter()
+                .filter(|w| w.in_contact)
+                .count();
+            if c.progress > 0.0 && s > crest.s0 && s < crest.s1 + 20.0 {
+                airborne |= contacts < 2;
+                landed |= airborne && contacts == 4;
+            }
         }
+        // Paper, Fig. 5: over the start crest the wheels leave the ground and touch it again.
+        assert!(airborne && landed, "airborne {airborne}, landed {landed}");
         let car = &race.cars[0];
         assert_eq!(
             car.laps_done(&race.track),

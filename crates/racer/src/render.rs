@@ -194,23 +194,26 @@ impl Scenery {
             }
         }
         // The track ribbon, a little above the terrain: kerb | asphalt (4 strips) | kerb.
-        let hw = track.half_width;
         let kw = track.kerb_width;
-        let offsets = [hw + kw, hw, 0.5 * hw, 0.0, -0.5 * hw, -hw, -(hw + kw)];
         let n = track.len();
-        let at = |i: usize, off: f64| {
+        // Lateral offsets of the ribbon's edges at sample i: kerb | asphalt (4 strips) | kerb.
+        let offsets = |i: usize| {
+            let [l, r] = track.sample(i).width;
+            [l + kw, l, 0.5 * l, 0.0, -0.5 * r, -r, -(r + kw)]
+        };
+        let at = |i: usize, k: usize| {
             let s = track.sample(i);
-            let p = s.pos.plus(s.tangent.left().scale(off));
+            let p = s.pos.plus(s.tangent.left().scale(offsets(i)[k]));
             let h = g.sample(p.x, p.z).map_or(0.0, |s| s.height);
             vec3(p.x as f32, (h + 0.05) as f32, p.z as f32)
         };
         for i in 0..n {
-            for k in 0..offsets.len() - 1 {
-                let (a, b) = (at(i, offsets[k]), at(i, offsets[k + 1]));
-                let (c, d) = (at(i + 1, offsets[k + 1]), at(i + 1, offsets[k]));
+            for k in 0..6 {
+                let (a, b) = (at(i, k), at(i, k + 1));
+                let (c, d) = (at(i + 1, k + 1), at(i + 1, k));
                 let normal = (c - a).cross(b - a).normalize_or_zero();
                 let normal = if normal.y < 0.0 { -normal } else { normal };
-                let kerb = k == 0 || k == offsets.len() - 2;
+                let kerb = k == 0 || k == 5;
                 let rgb = if kerb {
                     if (i / 2) % 2 == 0 {
                         [200, 30, 30]

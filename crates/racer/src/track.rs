@@ -7,7 +7,7 @@
 //! matches the vehicle frame's +X left. Distances along the track (`s`) are metres from the start
 //! line, increasing in the racing direction, in `[0, length)`.
 
-use wallwheel::{Heightfield, Surface, SurfaceKind};
+use wallwheel::{Heightfield, SurfaceKind};
 
 /// A horizontal point or direction in the world XZ plane (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,6 +64,102 @@ pub struct TrackSample {
     pub s: f64,
     /// Signed curvature (1/m): + for a left turn.
     pub curvature: f64,
+    /// Asphalt half widths (m): [left, right] of the centre line.
+    pub width: [f64; 2],
+    /// Distances of the barriers from the centre line (m): [left, right].
+    pub barrier: [f64; 2],
+    /// Height of the centre line (m, world Y).
+    pub height: f64,
+    /// Cross slope dh/d(lateral) (dimensionless): + when the left side is higher.
+    pub bank: f64,
+    /// Amplitude of the bumps here (m), 0 on smooth road.
+    pub bumps: f64,
+}
+
+/// What a [`Section`] of the circuit does to the road.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Feature {
+    /// Cross slope in degrees; + raises the outside of the turn (banked), − the inside
+    /// (off-camber).
+    Bank(f64),
+    /// A cosine hump of this height (m) along the section: fast cars take off.
+    Crest(f64),
+    /// Bumps of this amplitude (m), about 4.5 m apart and staggered left to right.
+    Bumps(f64),
+    /// A flat paved area this wide (m) on one side (0 left, 1 right) to drift in.
+    DriftPad(f64, usize),
+}
+
+/// A stretch of the circuit with a feature, from `s0` to `s1` (m along the track), blended in
+/// and out over [`RAMP`] m.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Section {
+    pub name: &'static str,
+    pub s0: f64,
+    pub s1: f64,
+    pub feature: Feature,
+}
+
+/// Length over which a section's feature fades in and out (m).
+pub const RAMP: f64 = 12.0;
+
+/// The circuit's sections (paper, Fig. 5–6: slopes and banks where wheels leave and retouch the
+/// ground, bumps that jolt the car, a wide flat area to drift in).
+pub const SECTIONS: [Section; 7] = [
+    Section {
+        name: "start crest",
+        s0: 28.0,
+        s1: 62.0,
+        feature: Feature::Crest(1.3),
+    },
+    Section {
+        name: "banked turn 1",
+        s0: 95.0,
+        s1: 215.0,
+        feature: Feature::Bank(9.0),
+    },
+    Section {
+        name: "banked hairpin",
+        s0: 292.0,
+        s1: 348.0,
+        feature: Feature::Bank(14.0),
+    },
+    Section {
+        name: "off-camber crest",
+        s0: 402.0,
+        s1: 458.0,
+        feature: Feature::Crest(1.6),
+    },
+    Section {
+        name: "off-camber crest",
+        s0: 402.0,
+        s1: 458.0,
+        feature: Feature::Bank(-6.0),
+    },
+    Section {
+        name: "bumps",
+        s0: 528.0,
+        s1: 626.0,
+        feature: Feature::Bumps(0.07),
+    },
+    Section {
+        name: "drift pad",
+        s0: 664.0,
+        s1: 762.0,
+        feature: Feature::DriftPad(26.0, 0),
+    },
+];
+
+impl Section {
+    /// How much of the feature applies at `s` (m): 0 outside, 1 inside, smooth at the ends.
+    pub fn weight(&self, s: f64) -> f64 {
+        if s <= self.s0 || s >= self.s1 {
+            return 0.0;
+        }
+        let d = (s - self.s0).min(self.s1 - s) / RAMP;
+        let x = d.min(1.0);
+        x * x * (3.0 - 2.0 * x)
+    }
 }
 
 /// Where a point is relative to the centre line.
@@ -90,11 +186,12 @@ pub struct Track {
     pub samples: Vec<TrackSample>,
     /// Length of the closed centre line (m).
     pub length: f64,
-    /// Half the asphalt width (m).
+    /// Nominal half asphalt width (m); per-sample widths are in [`TrackSample::width`].
     pub half_width: f64,
     /// Width of the kerb strip beyond each edge (m).
     pub kerb_width: f64,
-    /// Distance of each barrier from the centre line (m).
+    /// Nominal distance of the barriers from the centre line (m); per sample in
+    /// [`TrackSample::barrier`].
     pub barrier_offset: f64,
     /// [0]: left barrier, [1]: right barrier.
     pub barriers: [Barrier; 2],
@@ -148,17 +245,18 @@ impl Track {
     /// The game's circuit.
     pub fn circuit() -> Track {
         let pts: Vec<P2> = CIRCUIT.iter().map(|&(x, z)| P2::new(x, z)).collect();
-        Track::from_control_points(&pts, 6.0, 1.5, 13.0)
+        Track::from_control_points(&pts, 6.0, 1.5, 13.0, &SECTIONS)
     }
 
     /// A closed track through `points` (≥ 4, in racing order), `half_width` m of asphalt either
     /// side of the centre, kerbs `kerb_width` m wide, barriers `barrier_offset` m from the centre.
-    /// The start line (s = 0) is at the middle of the first span.
+    /// The start line (s = 0) is at the middle of the first span. `sections` shape the road.
     pub fn from_control_points(
         points: &[P2],
         half_width: f64,
         kerb_width: f64,
         barrier_offset: f64,
+        sections: &[Section],
     ) -> Track {
         assert!(points.len() >= 4, "a track needs at least 4 control points");
         let n = points.len();
@@ -198,7 +296,7 @@ impl Track {
             let t = (s - acc[j]) / (acc[j + 1] - acc[j]).max(1e-12);
             pos.push(dense[j].plus(dense[j + 1].minus(dense[j]).scale(t)));
         }
-        let samples: Vec<TrackSample> = (0..count)
+        let mut samples: Vec<TrackSample> = (0..count)
             .map(|k| {
                 let prev = pos[(k + count - 1) % count];
                 let next = pos[(k + 1) % count];
@@ -212,22 +310,29 @@ impl Track {
                     tangent,
                     s: k as f64 * spacing,
                     curvature: turn / spacing,
+                    width: [half_width; 2],
+                    barrier: [barrier_offset; 2],
+                    height: 0.0,
+                    bank: 0.0,
+                    bumps: 0.0,
                 }
             })
             .collect();
-        let barrier = |side: f64| {
+        shape_road(&mut samples, sections, half_width, barrier_offset);
+        let barrier = |side: usize| {
+            let sign = if side == 0 { 1.0 } else { -1.0 };
             let points: Vec<P2> = samples
                 .iter()
-                .map(|t| t.pos.plus(t.tangent.left().scale(side * barrier_offset)))
+                .map(|t| t.pos.plus(t.tangent.left().scale(sign * t.barrier[side])))
                 .collect();
             let inward = samples
                 .iter()
-                .map(|t| t.tangent.left().scale(-side))
+                .map(|t| t.tangent.left().scale(-sign))
                 .collect();
             Barrier { points, inward }
         };
-        let barriers = [barrier(1.0), barrier(-1.0)];
-        let ground = build_ground(&samples, half_width, kerb_width, barrier_offset);
+        let barriers = [barrier(0), barrier(1)];
+        let ground = build_ground(&samples, kerb_width);
         Track {
             samples,
             length: total,
@@ -363,25 +468,181 @@ impl Track {
     }
 }
 
-/// What the terrain is at lateral distance `d` (m, unsigned) from the centre line.
-fn surface_at(d: f64, half_width: f64, kerb_width: f64) -> Surface {
-    if d <= half_width {
-        SurfaceKind::Asphalt.surface()
-    } else if d <= half_width + kerb_width {
-        SurfaceKind::Concrete.surface()
-    } else {
-        SurfaceKind::Grass.surface()
+/// Heights, banks, bumps and widths of the road from the sections.
+fn shape_road(
+    samples: &mut [TrackSample],
+    sections: &[Section],
+    half_width: f64,
+    barrier_offset: f64,
+) {
+    let n = samples.len();
+    // The road follows the hills along its length, smoothed over ±20 m.
+    let base: Vec<f64> = (0..n)
+        .map(|i| {
+            let k = 10;
+            (0..=2 * k)
+                .map(|d| {
+                    let p = samples[(i + n + d - k) % n].pos;
+                    hills(p.x, p.z)
+                })
+                .sum::<f64>()
+                / (2 * k + 1) as f64
+        })
+        .collect();
+    let runoff = barrier_offset - half_width;
+    let turn: Vec<f64> = sections
+        .iter()
+        .map(|sec| {
+            samples
+                .iter()
+                .filter(|t| t.s > sec.s0 && t.s < sec.s1)
+                .map(|t| t.curvature)
+                .sum()
+        })
+        .collect();
+    for i in 0..n {
+        let t = &mut samples[i];
+        t.height = base[i];
+        for (k, sec) in sections.iter().enumerate() {
+            let w = sec.weight(t.s);
+            if w == 0.0 {
+                continue;
+            }
+            match sec.feature {
+                Feature::Bank(deg) => {
+                    // Banked raises the outside of the section's turn (its mean curvature).
+                    let outside = if turn[k] < 0.0 { 1.0 } else { -1.0 };
+                    t.bank += w * outside * libm::tan(deg.to_radians());
+                }
+                Feature::Crest(h) => {
+                    let x = (t.s - sec.s0) / (sec.s1 - sec.s0);
+                    t.height += h * 0.5 * (1.0 - libm::cos(2.0 * core::f64::consts::PI * x));
+                }
+                Feature::Bumps(a) => t.bumps = t.bumps.max(w * a),
+                Feature::DriftPad(width, side) => {
+                    let side = side.min(1);
+                    t.width[side] = half_width + w * (width - half_width);
+                    t.barrier[side] = t.width[side] + runoff;
+                }
+            }
+        }
+    }
+    // The drift pad is flat: blend its heights to the one at its middle, and no bank.
+    for sec in sections {
+        if let Feature::DriftPad(..) = sec.feature {
+            let mid = ((sec.s0 + sec.s1) * 0.5 / (samples[1].s - samples[0].s)) as usize % n;
+            let h = samples[mid].height;
+            for t in samples.iter_mut() {
+                let w = sec.weight(t.s);
+                t.height += w * (h - t.height);
+                t.bank *= 1.0 - w;
+            }
+        }
+    }
+    // Bank angles take the sign of each sample's own turn; smooth it along the track so that a
+    // wobble of the curvature never flips the bank.
+    let bank: Vec<f64> = (0..n)
+        .map(|i| {
+            (0..=8)
+                .map(|d| samples[(i + n + d - 4) % n].bank)
+                .sum::<f64>()
+                / 9.0
+        })
+        .collect();
+    for (t, b) in samples.iter_mut().zip(bank) {
+        t.bank = b;
     }
 }
 
-/// The terrain: hills everywhere, with asphalt, kerbs and grass by distance to the centre line.
-fn build_ground(
+/// The nearest centre-line point of each grid point within `reach` of the track:
+/// (squared distance, segment index, parameter along the segment), by rasterising each
+/// segment's neighbourhood.
+fn nearest_segments(
     samples: &[TrackSample],
-    half_width: f64,
-    kerb_width: f64,
-    barrier_offset: f64,
-) -> Heightfield {
-    let margin = barrier_offset + 25.0;
+    grid: (f64, f64, usize, usize),
+    offset: f64,
+    reach: impl Fn(usize) -> f64,
+) -> Vec<(f64, usize, f64)> {
+    let (x0, z0, nx, nz) = grid;
+    let mut best = vec![(f64::INFINITY, 0usize, 0.0f64); nx * nz];
+    let n = samples.len();
+    for i in 0..n {
+        let a = samples[i].pos;
+        let b = samples[(i + 1) % n].pos;
+        let ab = b.minus(a);
+        let r = reach(i);
+        let lo = |v: f64, o: f64| ((v - r - o) / CELL - offset).max(0.0).floor() as usize;
+        let hi = |v: f64, o: f64, m: usize| {
+            (((v + r - o) / CELL - offset).ceil().max(0.0) as usize + 1).min(m)
+        };
+        for j in lo(a.z.min(b.z), z0)..hi(a.z.max(b.z), z0, nz) {
+            for k in lo(a.x.min(b.x), x0)..hi(a.x.max(b.x), x0, nx) {
+                let p = P2::new(
+                    x0 + (k as f64 + offset) * CELL,
+                    z0 + (j as f64 + offset) * CELL,
+                );
+                let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
+                let d = p.minus(a.plus(ab.scale(t)));
+                let d2 = d.dot(d);
+                let cell = &mut best[j * nx + k];
+                if d2 < cell.0 {
+                    *cell = (d2, i, t);
+                }
+            }
+        }
+    }
+    best
+}
+
+/// Road properties at segment `i`, parameter `t`, and the signed lateral distance of `p`.
+fn road_at(samples: &[TrackSample], i: usize, t: f64, p: P2) -> (TrackSample, f64) {
+    let n = samples.len();
+    let (a, b) = (samples[i], samples[(i + 1) % n]);
+    let lerp = |x: f64, y: f64| x + (y - x) * t;
+    let foot = a.pos.plus(b.pos.minus(a.pos).scale(t));
+    let left = b.pos.minus(a.pos).normalize_or_zero().left();
+    let spacing = b.s - a.s;
+    let s = a.s + t * if spacing > 0.0 { spacing } else { samples[1].s };
+    let r = TrackSample {
+        pos: foot,
+        tangent: left,
+        s,
+        curvature: lerp(a.curvature, b.curvature),
+        width: [lerp(a.width[0], b.width[0]), lerp(a.width[1], b.width[1])],
+        barrier: [
+            lerp(a.barrier[0], b.barrier[0]),
+            lerp(a.barrier[1], b.barrier[1]),
+        ],
+        height: lerp(a.height, b.height),
+        bank: lerp(a.bank, b.bank),
+        bumps: lerp(a.bumps, b.bumps),
+    };
+    (r, p.minus(foot).dot(left))
+}
+
+/// Height of the road surface at lateral distance `lat` (m) from the centre.
+fn road_height(r: &TrackSample, lat: f64, kerb_width: f64) -> f64 {
+    let side = if lat >= 0.0 { 0 } else { 1 };
+    let lat_c = lat.clamp(-(r.barrier[1] + 2.0), r.barrier[0] + 2.0);
+    let mut y = r.height + r.bank * lat_c;
+    if r.bumps > 0.0 && lat.abs() < r.width[side] + kerb_width {
+        use core::f64::consts::PI;
+        y += r.bumps * libm::sin(2.0 * PI * r.s / 4.5) * libm::cos(2.0 * PI * lat / 3.6);
+    }
+    y
+}
+
+/// Width of the blend from the road's cross-section to the open hills (m).
+const BLEND: f64 = 20.0;
+
+/// The terrain: the road's own shape out to the barriers, blended into rolling hills beyond;
+/// asphalt, kerbs and grass by lateral distance.
+fn build_ground(samples: &[TrackSample], kerb_width: f64) -> Heightfield {
+    let max_barrier = samples
+        .iter()
+        .map(|t| t.barrier[0].max(t.barrier[1]))
+        .fold(0.0, f64::max);
+    let margin = max_barrier + BLEND + 8.0;
     let (mut x0, mut z0, mut x1, mut z1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
     for t in samples {
         x0 = x0.min(t.pos.x);
@@ -389,44 +650,53 @@ fn build_ground(
         x1 = x1.max(t.pos.x);
         z1 = z1.max(t.pos.z);
     }
-    let (x0, z0) = (
-        libm::floor(x0 - margin) as i64 as f64,
-        libm::floor(z0 - margin) as i64 as f64,
-    );
+    let (x0, z0) = (libm::floor(x0 - margin), libm::floor(z0 - margin));
     let nx = ((x1 + margin - x0) / CELL) as usize + 2;
     let nz = ((z1 + margin - z0) / CELL) as usize + 2;
-    // Distance from each cell centre to the centre line, by rasterising each segment's
-    // neighbourhood (cheap compared with projecting every cell).
+    let reach_h = |i: usize| samples[i].barrier[0].max(samples[i].barrier[1]) + BLEND + 2.0;
+    let reach_s = |i: usize| samples[i].width[0].max(samples[i].width[1]) + kerb_width + 2.0;
+    let verts = nearest_segments(samples, (x0, z0, nx, nz), 0.0, reach_h);
     let (cx, cz) = (nx - 1, nz - 1);
-    let mut dist = vec![f64::INFINITY; cx * cz];
-    let reach = half_width + kerb_width + 2.0;
-    let n = samples.len();
-    for i in 0..n {
-        let a = samples[i].pos;
-        let b = samples[(i + 1) % n].pos;
-        let ab = b.minus(a);
-        let lo_x = ((a.x.min(b.x) - reach - x0) / CELL).max(0.0).floor() as usize;
-        let hi_x = (((a.x.max(b.x) + reach - x0) / CELL).ceil() as usize).min(cx);
-        let lo_z = ((a.z.min(b.z) - reach - z0) / CELL).max(0.0).floor() as usize;
-        let hi_z = (((a.z.max(b.z) + reach - z0) / CELL).ceil() as usize).min(cz);
-        for j in lo_z..hi_z {
-            for k in lo_x..hi_x {
-                let p = P2::new(x0 + (k as f64 + 0.5) * CELL, z0 + (j as f64 + 0.5) * CELL);
-                let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
-                let d = p.minus(a.plus(ab.scale(t))).length();
-                let cell = &mut dist[j * cx + k];
-                if d < *cell {
-                    *cell = d;
-                }
-            }
+    let cells = nearest_segments(samples, (x0, z0, cx, cz), 0.5, reach_s);
+    let height = |x: f64, z: f64| {
+        let k = (libm::round((x - x0) / CELL) as usize).min(nx - 1);
+        let j = (libm::round((z - z0) / CELL) as usize).min(nz - 1);
+        let (d2, i, t) = verts[j * nx + k];
+        let open = hills(x, z);
+        if !d2.is_finite() {
+            return open;
         }
-    }
+        let p = P2::new(x, z);
+        let (r, lat) = road_at(samples, i, t, p);
+        let side = if lat >= 0.0 { 0 } else { 1 };
+        let edge = r.barrier[side] + 2.0;
+        let road = road_height(&r, lat, kerb_width);
+        if lat.abs() <= edge {
+            road
+        } else {
+            let u = ((lat.abs() - edge) / BLEND).min(1.0);
+            let w = u * u * (3.0 - 2.0 * u);
+            road + (open - road) * w
+        }
+    };
     let surface = |x: f64, z: f64| {
         let k = (((x - x0) / CELL) as usize).min(cx - 1);
         let j = (((z - z0) / CELL) as usize).min(cz - 1);
-        surface_at(dist[j * cx + k], half_width, kerb_width)
+        let (d2, i, t) = cells[j * cx + k];
+        if !d2.is_finite() {
+            return SurfaceKind::Grass.surface();
+        }
+        let (r, lat) = road_at(samples, i, t, P2::new(x, z));
+        let w = r.width[if lat >= 0.0 { 0 } else { 1 }];
+        if lat.abs() <= w {
+            SurfaceKind::Asphalt.surface()
+        } else if lat.abs() <= w + kerb_width {
+            SurfaceKind::Concrete.surface()
+        } else {
+            SurfaceKind::Grass.surface()
+        }
     };
-    Heightfield::from_fn(nx, nz, CELL, (x0, z0), hills, surface)
+    Heightfield::from_fn(nx, nz, CELL, (x0, z0), height, surface)
         .expect("the circuit's heightfield is within the library's limits")
 }
 
@@ -441,15 +711,30 @@ mod tests {
     fn circuit_never_comes_near_itself() {
         let t = Track::circuit();
         let n = t.len();
-        let clearance = 2.0 * t.barrier_offset + 4.0;
         for i in 0..n {
-            for j in i + 1..n {
-                let along = t.delta_s(t.samples[i].s, t.samples[j].s).abs();
-                if along > 3.0 * clearance {
-                    let d = t.samples[i].pos.minus(t.samples[j].pos).length();
+            let a = t.samples[i];
+            let walls = [
+                a.pos.plus(a.tangent.left().scale(a.barrier[0])),
+                a.pos.plus(a.tangent.left().scale(-a.barrier[1])),
+            ];
+            for j in 0..n {
+                let b = t.samples[j];
+                let along = t.delta_s(a.s, b.s).abs();
+                if along < 120.0 {
+                    continue;
+                }
+                // Neither this sample's road nor its barriers may reach another part's road.
+                let room = b.width[0].max(b.width[1]) + t.kerb_width + 3.0;
+                let d = a.pos.minus(b.pos).length();
+                assert!(
+                    d > 2.0 * t.barrier_offset + 4.0,
+                    "samples {i}, {j}: {d:.1} m apart"
+                );
+                for w in walls {
+                    let d = w.minus(b.pos).length();
                     assert!(
-                        d > clearance,
-                        "samples {i} and {j} are {d:.1} m apart (need {clearance} m)"
+                        d > room,
+                        "barrier of {i} is {d:.1} m from the centre of {j}"
                     );
                 }
             }
@@ -479,16 +764,119 @@ mod tests {
         let t = Track::circuit();
         for i in (0..t.len()).step_by(17) {
             let s = t.samples[i];
+            let [wl, wr] = s.width;
             let on = s.pos.plus(s.tangent.left().scale(2.0));
             let kerb = s
                 .pos
-                .plus(s.tangent.left().scale(-(t.half_width + 0.5 * t.kerb_width)));
-            let off = s.pos.plus(s.tangent.left().scale(t.half_width + 5.0));
+                .plus(s.tangent.left().scale(-(wr + 0.5 * t.kerb_width)));
+            let off = s.pos.plus(s.tangent.left().scale(wl + t.kerb_width + 3.0));
             let kind = |p: P2| t.ground.sample(p.x, p.z).unwrap().surface.kind;
             assert_eq!(kind(on), SurfaceKind::Asphalt, "sample {i}");
             assert_eq!(kind(kerb), SurfaceKind::Concrete, "sample {i}");
             assert_eq!(kind(off), SurfaceKind::Grass, "sample {i}");
         }
+    }
+
+    fn height(t: &Track, s: f64, lat: f64) -> f64 {
+        let (p, tan) = t.point_at(s);
+        let q = p.plus(tan.left().scale(lat));
+        t.ground.sample(q.x, q.z).unwrap().height
+    }
+
+    fn section(name: &str) -> Section {
+        *SECTIONS.iter().find(|s| s.name == name).unwrap()
+    }
+
+    /// In the banked turns the outside of the road is higher; off-camber, the inside.
+    #[test]
+    fn banked_turns_raise_the_outside() {
+        let t = Track::circuit();
+        for (name, deg) in [("banked turn 1", 9.0), ("banked hairpin", 14.0)] {
+            let sec = section(name);
+            let mid = 0.5 * (sec.s0 + sec.s1);
+            let k = t.sample(t.index_at(mid)).curvature;
+            // Outside is the right (−lat) in a left turn (k > 0).
+            let outside = if k > 0.0 { -1.0 } else { 1.0 };
+            let rise = height(&t, mid, 5.0 * outside) - height(&t, mid, -5.0 * outside);
+            let want = 10.0 * libm::tan(f64::to_radians(deg));
+            assert!(
+                (rise - want).abs() < 0.3 * want,
+                "{name}: rise {rise:.2} m, want {want:.2}"
+            );
+        }
+        let sec = section("off-camber crest");
+        let mid = 0.5 * (sec.s0 + sec.s1);
+        let k = t.sample(t.index_at(mid)).curvature;
+        let outside = if k > 0.0 { -1.0 } else { 1.0 };
+        assert!(height(&t, mid, 5.0 * outside) < height(&t, mid, -5.0 * outside));
+    }
+
+    /// The crests stand above the road just before and after them.
+    #[test]
+    fn crests_rise_above_the_road() {
+        let t = Track::circuit();
+        for sec in SECTIONS
+            .iter()
+            .filter(|s| matches!(s.feature, Feature::Crest(_)))
+        {
+            let Feature::Crest(h) = sec.feature else {
+                unreachable!()
+            };
+            let mid = 0.5 * (sec.s0 + sec.s1);
+            let around = 0.5 * (height(&t, sec.s0, 0.0) + height(&t, sec.s1, 0.0));
+            let top = height(&t, mid, 0.0);
+            assert!(
+                (top - around - h).abs() < 0.5,
+                "{}: {:.2} m",
+                sec.name,
+                top - around
+            );
+        }
+    }
+
+    /// The bumps section is rough (height changes by several cm within a metre or two), the
+    /// road elsewhere is smooth.
+    #[test]
+    fn bumps_only_in_the_bumpy_section() {
+        let t = Track::circuit();
+        let roughness = |s0: f64| {
+            (0..40)
+                .map(|k| {
+                    let s = s0 + 0.5 * k as f64;
+                    let d2 = height(&t, s + 1.1, 0.0) - 2.0 * height(&t, s, 0.0)
+                        + height(&t, s - 1.1, 0.0);
+                    d2.abs()
+                })
+                .fold(0.0, f64::max)
+        };
+        let b = section("bumps");
+        assert!(roughness(0.5 * (b.s0 + b.s1)) > 0.05);
+        assert!(roughness(250.0) < 0.01);
+    }
+
+    /// The drift pad is paved and flat far out on its side, and its barrier stands beyond it.
+    #[test]
+    fn drift_pad_is_wide_flat_asphalt() {
+        let t = Track::circuit();
+        let sec = section("drift pad");
+        let Feature::DriftPad(width, side) = sec.feature else {
+            unreachable!()
+        };
+        let sign = if side == 0 { 1.0 } else { -1.0 };
+        let mid = 0.5 * (sec.s0 + sec.s1);
+        let (p, tan) = t.point_at(mid);
+        let mut hs = Vec::new();
+        for k in 0..=10 {
+            let lat = sign * (width - 2.0) * k as f64 / 10.0;
+            let q = p.plus(tan.left().scale(lat));
+            let g = t.ground.sample(q.x, q.z).unwrap();
+            assert_eq!(g.surface.kind, SurfaceKind::Asphalt, "lat {lat}");
+            hs.push(g.height);
+        }
+        let spread = hs.iter().cloned().fold(f64::MIN, f64::max)
+            - hs.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(spread < 0.15, "pad height spread {spread:.2} m");
+        assert!(t.sample(t.index_at(mid)).barrier[side] > width);
     }
 
     #[test]

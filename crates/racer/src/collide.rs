@@ -11,6 +11,7 @@
 //! Coulomb friction along the tangent, `|j_t| ≤ μ j`, lets cars slide along barriers.
 //! The point's height is each car's centre of mass, so contacts yaw a car but never roll it.
 
+use crate::ghost::Impulse;
 use crate::track::{Barrier, P2};
 use wallwheel::{Vec3, Vehicle};
 
@@ -235,8 +236,15 @@ fn bias(depth: f64, dt: f64) -> f64 {
     (BETA * (depth - SLOP).max(0.0) / dt).min(MAX_BIAS)
 }
 
-/// Resolve a car–barrier contact on `car`. Returns the normal impulse applied (N·s, ≥ 0).
-pub fn resolve_barrier(car: &mut Vehicle, c: &Contact, dt: f64) -> f64 {
+/// Apply and log an impulse.
+fn push(car: &mut Vehicle, j_ws: Vec3, p_ws: Vec3, log: &mut Vec<Impulse>) {
+    car.apply_impulse(j_ws, p_ws);
+    log.push(Impulse { j_ws, p_ws });
+}
+
+/// Resolve a car–barrier contact on `car`, appending the impulses applied to `log`. Returns the
+/// normal impulse (N·s, ≥ 0).
+pub fn resolve_barrier(car: &mut Vehicle, c: &Contact, dt: f64, log: &mut Vec<Impulse>) -> f64 {
     let p = at_cg_height(car, c.point);
     let n = Vec3::new(c.normal.x, 0.0, c.normal.z);
     let v = car.body().velocity_at(p);
@@ -247,20 +255,28 @@ pub fn resolve_barrier(car: &mut Vehicle, c: &Contact, dt: f64) -> f64 {
     if j <= 0.0 {
         return 0.0;
     }
-    car.apply_impulse(n * j, p);
+    push(car, n * j, p, log);
     // Friction along the horizontal tangent.
     let v = car.body().velocity_at(p);
     let t = Vec3::new(v.x, 0.0, v.z).reject(n);
     if let Some(t) = t.try_normalize() {
         let kt = inv_mass_along(car, p, t);
         let jt = (v.dot(t) / kt).min(BARRIER_FRICTION * j);
-        car.apply_impulse(t * -jt, p);
+        push(car, t * -jt, p, log);
     }
     j
 }
 
-/// Resolve a contact whose normal pushes `b` away from `a`. Returns the normal impulse (N·s).
-pub fn resolve_cars(a: &mut Vehicle, b: &mut Vehicle, c: &Contact, dt: f64) -> f64 {
+/// Resolve a contact whose normal pushes `b` away from `a`, logging each car's impulses.
+/// Returns the normal impulse (N·s).
+pub fn resolve_cars(
+    a: &mut Vehicle,
+    b: &mut Vehicle,
+    c: &Contact,
+    dt: f64,
+    logs: (&mut Vec<Impulse>, &mut Vec<Impulse>),
+) -> f64 {
+    let (log_a, log_b) = logs;
     let (pa, pb) = (at_cg_height(a, c.point), at_cg_height(b, c.point));
     let n = Vec3::new(c.normal.x, 0.0, c.normal.z);
     let vrel = b.body().velocity_at(pb) - a.body().velocity_at(pa);
@@ -271,15 +287,15 @@ pub fn resolve_cars(a: &mut Vehicle, b: &mut Vehicle, c: &Contact, dt: f64) -> f
     if j <= 0.0 {
         return 0.0;
     }
-    b.apply_impulse(n * j, pb);
-    a.apply_impulse(n * -j, pa);
+    push(b, n * j, pb, log_b);
+    push(a, n * -j, pa, log_a);
     let vrel = b.body().velocity_at(pb) - a.body().velocity_at(pa);
     let t = Vec3::new(vrel.x, 0.0, vrel.z).reject(n);
     if let Some(t) = t.try_normalize() {
         let kt = inv_mass_along(a, pa, t) + inv_mass_along(b, pb, t);
         let jt = (vrel.dot(t) / kt).min(CAR_FRICTION * j);
-        b.apply_impulse(t * -jt, pb);
-        a.apply_impulse(t * jt, pa);
+        push(b, t * -jt, pb, log_b);
+        push(a, t * jt, pa, log_a);
     }
     j
 }

@@ -12,6 +12,7 @@
 
 pub mod collide;
 pub mod driver;
+pub mod ghost;
 pub mod options;
 pub mod race;
 pub mod track;

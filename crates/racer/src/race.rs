@@ -9,6 +9,7 @@
 
 use crate::collide::{self, Footprint};
 use crate::driver::{forward_speed, Ai, PROFILE_A_BRAKE, PROFILE_A_LAT};
+use crate::ghost::{Ghost, GhostStep, Impulse, Recording};
 use crate::track::{Projection, Track, P2};
 use wallwheel::{Controls, Ground, Model, Quat, Vec3, Vehicle, VehicleSettings, HASH_SEED};
 
@@ -139,6 +140,10 @@ pub struct Race {
     /// The computer drives the player's car too (demo and tests).
     pub autopilot: bool,
     pub stats: Stats,
+    /// The player's current lap, being recorded for the ghost.
+    pub recording: Option<Recording>,
+    /// The player's best flying lap, replayed while the player drives.
+    pub ghost: Option<Ghost>,
     profile: Vec<f64>,
 }
 
@@ -224,6 +229,8 @@ impl Race {
             laps: LAPS,
             autopilot: false,
             stats: Stats::default(),
+            recording: None,
+            ghost: None,
             profile,
         })
     }
@@ -249,6 +256,20 @@ impl Race {
             car.prev_pose = Pose::of(&car.vehicle);
         }
         self.choose_controls(player);
+        if self.time >= COUNTDOWN && self.cars[0].finished.is_none() {
+            if self.recording.is_none() {
+                self.recording = Some(Recording::start(&self.cars[0].vehicle));
+            }
+            if let Some(r) = &mut self.recording {
+                r.steps.push(GhostStep {
+                    controls: self.cars[0].controls,
+                    impulses: Vec::new(),
+                });
+            }
+        }
+        if let Some(g) = &mut self.ghost {
+            g.advance(&self.track.ground, DT);
+        }
         for car in &mut self.cars {
             if car
                 .vehicle
@@ -313,16 +334,24 @@ impl Race {
 
     fn collide(&mut self) {
         let mut contacts = Vec::new();
+        // Impulses on the player's car go into the lap recording, the others nowhere.
+        let mut player_log: Vec<Impulse> = Vec::new();
+        let mut scratch: Vec<Impulse> = Vec::new();
         for _ in 0..COLLISION_PASSES {
-            for car in &mut self.cars {
+            for (i, car) in self.cars.iter_mut().enumerate() {
                 let fp = Footprint::of(&car.vehicle);
                 contacts.clear();
                 for b in &self.track.barriers {
                     collide::barrier_contacts(&fp, b, &mut contacts);
                 }
                 let mut hit = false;
+                let log = if i == 0 {
+                    &mut player_log
+                } else {
+                    &mut scratch
+                };
                 for c in &contacts {
-                    if collide::resolve_barrier(&mut car.vehicle, c, DT) > 0.0 {
+                    if collide::resolve_barrier(&mut car.vehicle, c, DT, log) > 0.0 {
                         hit = true;
                         self.stats.barrier_contacts += 1;
                     }
@@ -330,6 +359,7 @@ impl Race {
                 if hit {
                     car.hits += 1;
                 }
+                scratch.clear();
             }
             for i in 0..self.cars.len() {
                 for j in i + 1..self.cars.len() {
@@ -340,12 +370,22 @@ impl Race {
                     if let Some(c) = collide::car_contact(&fa, &fb) {
                         let (lo, hi) = self.cars.split_at_mut(j);
                         let (a, b) = (&mut lo[i].vehicle, &mut hi[0].vehicle);
-                        if collide::resolve_cars(a, b, &c, DT) > 0.0 {
+                        let mut other: Vec<Impulse> = Vec::new();
+                        let logs = if i == 0 {
+                            (&mut player_log, &mut other)
+                        } else {
+                            (&mut scratch, &mut other)
+                        };
+                        if collide::resolve_cars(a, b, &c, DT, logs) > 0.0 {
                             self.stats.car_contacts += 1;
                         }
+                        scratch.clear();
                     }
                 }
             }
+        }
+        if let Some(step) = self.recording.as_mut().and_then(|r| r.steps.last_mut()) {
+            step.impulses = player_log;
         }
         for car in &self.cars {
             let fp = Footprint::of(&car.vehicle);
@@ -383,7 +423,13 @@ impl Race {
                 if car.progress >= total {
                     car.finished = Some(t_race);
                 }
+                if i == 0 {
+                    self.player_lap_done(lap, after);
+                }
             }
+            let track = &self.track;
+            let car = &mut self.cars[i];
+            let b = car.vehicle.body();
             // Reset checks.
             let up_y = if finite { b.axes_ws().1.y } else { -1.0 };
             car.upside_down = if up_y < 0.3 {
@@ -411,6 +457,42 @@ impl Race {
         }
     }
 
+    /// The player finished lap number `lap_number` in `lap` s: keep it as the ghost if it was
+    /// a clean flying lap (not the standing start) faster than the ghost; start the next
+    /// recording and send the ghost round again.
+    fn player_lap_done(&mut self, lap: f64, lap_number: u32) {
+        let car = &self.cars[0];
+        if let Some(mut rec) = self.recording.take() {
+            rec.end = Some(car.vehicle.snapshot());
+            rec.lap_time = lap;
+            let faster = self
+                .ghost
+                .as_ref()
+                .is_none_or(|g| lap < g.recording.lap_time);
+            if rec.clean && lap_number >= 2 && faster {
+                self.ghost = Ghost::new(rec);
+            }
+        }
+        if car.finished.is_none() {
+            self.recording = Some(Recording::start(&car.vehicle));
+        }
+        if let Some(g) = &mut self.ghost {
+            g.restart();
+        }
+    }
+
+    /// Switch the player's wheel model (the lap in progress no longer counts for the ghost).
+    pub fn set_player_model(&mut self, model: Model) {
+        self.cars[0].vehicle.set_model(model);
+        self.taint_recording();
+    }
+
+    fn taint_recording(&mut self) {
+        if let Some(r) = &mut self.recording {
+            r.clean = false;
+        }
+    }
+
     /// Put car `i` back on the centre line where it is (or a little behind, clear of other
     /// cars), at rest and facing the racing direction. Does nothing for an unknown index.
     pub fn reset_car(&mut self, i: usize) {
@@ -431,6 +513,9 @@ impl Race {
         }
         let (p, t) = self.track.point_at(s);
         let heading = libm::atan2(t.x, t.z);
+        if i == 0 {
+            self.taint_recording();
+        }
         let car = &mut self.cars[i];
         if car
             .vehicle
@@ -493,7 +578,9 @@ impl Race {
     ) -> Result<(), wallwheel::SettingsError> {
         let mut s = self.cars[0].vehicle.settings().clone();
         edit(&mut s);
-        self.cars[0].vehicle.set_settings(s)
+        self.cars[0].vehicle.set_settings(s)?;
+        self.taint_recording();
+        Ok(())
     }
 }
 
@@ -681,5 +768,79 @@ mod tests {
             assert!(car.vehicle.body().position_ws.is_finite(), "{}", m.name());
             assert!(car.progress > 30.0, "{}: {:.1} m", m.name(), car.progress);
         }
+    }
+
+    fn state_hash(v: &wallwheel::VehicleState) -> u64 {
+        let mut h = HASH_SEED;
+        v.hash_into(&mut h);
+        h
+    }
+
+    /// The ghost of the best flying lap, replayed from its recorded controls and contact
+    /// impulses, ends bit for bit where the player's car ended that lap; and the ghost the race
+    /// keeps is replaying while the next lap is driven.
+    #[test]
+    fn ghost_replay_equals_the_recorded_run() {
+        let mut race = Race::new(3, Model::Default).unwrap();
+        race.autopilot = true;
+        let mut t = 0.0;
+        while race.ghost.is_none() && t < 240.0 {
+            race.tick(Controls::default());
+            t += DT;
+        }
+        let ghost = race.ghost.clone().expect("a ghost after the second lap");
+        assert_eq!(race.cars[0].laps_done(&race.track), 2);
+        let rec = &ghost.recording;
+        assert!(rec.clean && (rec.lap_time - race.cars[0].last_lap.unwrap()).abs() < 1e-9);
+        assert_eq!(rec.steps.len() as f64, (rec.lap_time / DT).round());
+        let mut replay = rec.vehicle().unwrap();
+        for k in 0..rec.steps.len() {
+            rec.apply(k, &mut replay, &race.track.ground, DT);
+        }
+        assert_eq!(
+            state_hash(&replay.snapshot()),
+            state_hash(&rec.end.unwrap())
+        );
+        // The race's ghost drives the lap again alongside the player.
+        for _ in 0..600 {
+            race.tick(Controls::default());
+        }
+        let g = race.ghost.as_ref().unwrap();
+        assert_eq!(g.cursor, 600);
+        assert!(g.vehicle.body().position_ws.is_finite());
+    }
+
+    /// Contact impulses are part of the recording: a lap with barrier hits replays exactly too.
+    #[test]
+    fn ghost_replays_contact_impulses() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        race.time = COUNTDOWN;
+        let t0 = race.track.samples[0];
+        let h = libm::atan2(t0.tangent.x, t0.tangent.z) + 0.6;
+        race.cars[0]
+            .vehicle
+            .place(&race.track.ground, t0.pos.x, t0.pos.z, h, 15.0)
+            .unwrap();
+        let drive = Controls {
+            throttle: 0.6,
+            ..Default::default()
+        };
+        for _ in 0..(3.0 / DT) as usize {
+            race.tick(drive);
+        }
+        let rec = race.recording.clone().unwrap();
+        let hits: usize = rec.steps.iter().map(|s| s.impulses.len()).sum();
+        assert!(hits > 0, "the car should have hit the barrier");
+        let mut replay = rec.vehicle().unwrap();
+        for k in 0..rec.steps.len() {
+            rec.apply(k, &mut replay, &race.track.ground, DT);
+        }
+        assert_eq!(
+            state_hash(&replay.snapshot()),
+            state_hash(&race.cars[0].vehicle.snapshot())
+        );
+        // A reset spoils the lap for the ghost.
+        race.reset_car(0);
+        assert!(!race.recording.as_ref().unwrap().clean);
     }
 }

@@ -15,4 +15,5 @@ pub mod driver;
 pub mod ghost;
 pub mod options;
 pub mod race;
+pub mod skids;
 pub mod track;

@@ -10,8 +10,9 @@ use macroquad::prelude::*;
 use racer::driver::{controls_from_keys, forward_speed, Keys};
 use racer::options::Options;
 use racer::race::{Pose, Race, DT};
+use racer::skids::SkidMarks;
 use render::v3;
-use wallwheel::{Controls, Model};
+use wallwheel::{Controls, Model, SurfaceKind};
 
 fn window_conf() -> Conf {
     // Multisampling is costly under software GL: the fixed-frame test runs go without it.
@@ -76,7 +77,11 @@ struct Game {
     accumulator: f64,
     paused: bool,
     help: bool,
+    /// The tuning overlay (T): drift parameter and grip, adjustable.
+    tuning: bool,
+    /// Wheel load and force lines (F).
     telemetry: bool,
+    skids: SkidMarks,
     camera: CameraMode,
     cam_pos: Vec3,
     cam_target: Vec3,
@@ -85,11 +90,14 @@ struct Game {
     max_speed: f64,
     message: Option<(String, f64)>,
     real_time: f64,
+    /// The player's progress at the start (m), for the distance report.
+    start_progress: f64,
 }
 
 impl Game {
     fn new(opts: Options) -> Result<Game, String> {
         let race = new_race(&opts)?;
+        let race_start_progress = race.cars[0].progress;
         let scenery = render::Scenery::build(&race.track);
         let p = v3(race.cars[0].vehicle.body().position_ws);
         Ok(Game {
@@ -98,7 +106,9 @@ impl Game {
             accumulator: 0.0,
             paused: false,
             help: false,
+            tuning: false,
             telemetry: false,
+            skids: SkidMarks::default(),
             camera: CameraMode::Chase,
             cam_pos: p + vec3(0.0, 30.0, -30.0),
             cam_target: p,
@@ -107,6 +117,7 @@ impl Game {
             max_speed: 0.0,
             message: None,
             real_time: 0.0,
+            start_progress: race_start_progress,
         })
     }
 
@@ -123,6 +134,9 @@ impl Game {
             self.help = !self.help;
         }
         if is_key_pressed(KeyCode::T) {
+            self.tuning = !self.tuning;
+        }
+        if is_key_pressed(KeyCode::F) {
             self.telemetry = !self.telemetry;
         }
         if is_key_pressed(KeyCode::C) {
@@ -143,13 +157,13 @@ impl Game {
             self.say(format!("autopilot {on}"));
         }
         if is_key_pressed(KeyCode::M) {
-            let car = &mut self.race.cars[0].vehicle;
+            let car = &self.race.cars[0].vehicle;
             let k = Model::ALL
                 .iter()
                 .position(|m| *m == car.model())
                 .unwrap_or(0);
             let next = Model::ALL[(k + 1) % Model::ALL.len()];
-            car.set_model(next);
+            self.race.set_player_model(next);
             self.say(format!("wheel model: {}", next.name()));
         }
         if is_key_pressed(KeyCode::Enter) && self.race.player_finished()
@@ -160,35 +174,54 @@ impl Game {
             if let Ok(r) = new_race(&self.opts) {
                 self.race = r;
                 self.accumulator = 0.0;
+                self.skids = SkidMarks::default();
             }
         }
-        // Tuning of the player's car: drift parameter and grip.
+        if self.tuning {
+            self.tuning_keys();
+        }
+    }
+
+    /// Keys of the tuning overlay (only while it is open).
+    fn tuning_keys(&mut self) {
         type Edit = fn(&mut wallwheel::VehicleSettings);
         let tunes: [(KeyCode, Edit); 6] = [
+            (KeyCode::Minus, |s| s.mu_max = (s.mu_max - 0.05).max(0.0)),
+            (KeyCode::Equal, |s| s.mu_max = (s.mu_max + 0.05).min(1.0)),
             (KeyCode::LeftBracket, |s| {
                 s.v_theta = (s.v_theta - 5.0).max(5.0)
             }),
-            (KeyCode::RightBracket, |s| s.v_theta += 5.0),
-            (KeyCode::Minus, |s| s.mu_max = (s.mu_max - 0.05).max(0.0)),
-            (KeyCode::Equal, |s| s.mu_max = (s.mu_max + 0.05).min(1.0)),
+            (KeyCode::RightBracket, |s| {
+                s.v_theta = (s.v_theta + 5.0).min(200.0)
+            }),
             (KeyCode::Key9, |s| {
                 s.tyre_grip = (s.tyre_grip - 0.1).max(0.1)
             }),
-            (KeyCode::Key0, |s| s.tyre_grip += 0.1),
+            (KeyCode::Key0, |s| {
+                s.tyre_grip = (s.tyre_grip + 0.1).min(3.0)
+            }),
         ];
         for (key, edit) in tunes {
             if is_key_pressed(key) {
-                let msg = match self.race.tune_player(edit) {
-                    Ok(()) => {
-                        let s = self.race.cars[0].vehicle.settings();
-                        format!(
-                            "mu_max {:.2}  v_theta {:.0} m/s  tyre_grip {:.1}",
-                            s.mu_max, s.v_theta, s.tyre_grip
-                        )
-                    }
-                    Err(e) => format!("refused: {e}"),
-                };
-                self.say(msg);
+                if let Err(e) = self.race.tune_player(edit) {
+                    self.say(format!("refused: {e}"));
+                }
+            }
+        }
+        let surfaces = [
+            (KeyCode::Key5, KeyCode::Key6, SurfaceKind::Asphalt),
+            (KeyCode::Key7, KeyCode::Key8, SurfaceKind::Grass),
+        ];
+        for (down, up, kind) in surfaces {
+            let step = if is_key_pressed(down) {
+                -0.05
+            } else if is_key_pressed(up) {
+                0.05
+            } else {
+                continue;
+            };
+            if let Some(f) = self.race.surface_friction(kind) {
+                self.race.set_surface_friction(kind, f + step);
             }
         }
     }
@@ -215,6 +248,7 @@ impl Game {
         self.accumulator += frame_dt.min(0.1);
         while self.accumulator >= DT {
             self.race.tick(controls);
+            self.skids.update(&self.race);
             self.accumulator -= DT;
             let v = self.race.player_speed();
             if v.is_finite() {
@@ -284,7 +318,15 @@ impl Game {
             ..Default::default()
         });
         self.scenery.draw();
-        render::cars(&self.race.cars, &poses);
+        render::skids(&self.skids, self.race.time);
+        let alpha = (self.accumulator / DT).clamp(0.0, 1.0);
+        let ghost = self
+            .race
+            .ghost
+            .as_ref()
+            .filter(|g| g.running())
+            .map(|g| (&g.vehicle, g.prev_pose.lerp(&Pose::of(&g.vehicle), alpha)));
+        render::cars(&self.race.cars, &poses, ghost);
         if self.telemetry {
             for c in &self.race.cars[..1] {
                 for w in c.vehicle.telemetry().iter().filter(|w| w.in_contact) {
@@ -331,7 +373,7 @@ impl Game {
         );
         // Speed and car state.
         let v = forward_speed(&me.vehicle);
-        draw_rectangle(10.0, h - 100.0, 300.0, 90.0, panel);
+        draw_rectangle(10.0, h - 100.0, 400.0, 90.0, panel);
         draw_text(
             format!("{:>3.0} km/h", (v * 3.6).abs()),
             22.0,
@@ -342,6 +384,15 @@ impl Game {
         let surface = me.vehicle.telemetry()[0]
             .surface
             .map_or("air".to_string(), |s| format!("{s:?}").to_lowercase());
+        let st = me.vehicle.settings();
+        let mu = wallwheel::wall::drift_parameter(
+            st.mu_max,
+            st.v_theta,
+            st.mu_min,
+            me.vehicle.body().velocity_ws.length(),
+        );
+        draw_text(format!("mu {mu:.2}"), 236.0, h - 55.0, 30.0, YELLOW);
+        self.wheel_indicators(350.0, h - 90.0);
         let gear = if me.controls.reverse { "R" } else { "D" };
         let auto = if race.autopilot { "  AUTOPILOT" } else { "" };
         draw_text(
@@ -374,6 +425,18 @@ impl Game {
         self.minimap(w - 210.0, 10.0, 200.0);
         if self.telemetry {
             self.wheel_panel(10.0, 124.0);
+        }
+        if self.tuning {
+            self.tuning_panel(w - 430.0, 220.0);
+        }
+        if let Some(g) = &race.ghost {
+            draw_text(
+                format!("ghost {}", fmt_time(g.recording.lap_time)),
+                22.0,
+                112.0 + if self.telemetry { 130.0 } else { 16.0 },
+                22.0,
+                Color::from_rgba(220, 230, 255, 255),
+            );
         }
         // Countdown, finish, pause, messages.
         if let Some(left) = race.countdown() {
@@ -433,6 +496,49 @@ impl Game {
         }
     }
 
+    /// Four wheels seen from above (front at the top): green touching, red sliding, grey in
+    /// the air.
+    fn wheel_indicators(&self, x: f32, y: f32) {
+        let me = &self.race.cars[0];
+        draw_rectangle_lines(x + 8.0, y + 6.0, 28.0, 64.0, 2.0, GRAY);
+        // Wheel 0 is front-left: on screen (driver's view from above) left is left.
+        let spots = [(x, y), (x + 34.0, y), (x, y + 50.0), (x + 34.0, y + 50.0)];
+        for (w, (wx, wy)) in me.vehicle.telemetry().iter().zip(spots) {
+            let col = if !w.in_contact {
+                DARKGRAY
+            } else if w.sliding {
+                RED
+            } else {
+                GREEN
+            };
+            draw_rectangle(wx, wy, 10.0, 26.0, col);
+        }
+    }
+
+    fn tuning_panel(&self, x: f32, y: f32) {
+        let s = self.race.cars[0].vehicle.settings();
+        let f = |k| self.race.surface_friction(k).unwrap_or(0.0);
+        let rows = [
+            format!("mu_max     {:>5.2}    - / =", s.mu_max),
+            format!("v_theta    {:>5.0} m/s [ / ]", s.v_theta),
+            format!("mu_min     {:>5.2}", s.mu_min),
+            format!("tyre grip  {:>5.2}    9 / 0", s.tyre_grip),
+            format!("asphalt mu {:>5.2}    5 / 6", f(SurfaceKind::Asphalt)),
+            format!("grass mu   {:>5.2}    7 / 8", f(SurfaceKind::Grass)),
+        ];
+        draw_rectangle(
+            x,
+            y,
+            420.0,
+            50.0 + 26.0 * rows.len() as f32,
+            Color::from_rgba(0, 0, 0, 170),
+        );
+        draw_text("TUNING (T to close)", x + 12.0, y + 28.0, 24.0, YELLOW);
+        for (i, r) in rows.iter().enumerate() {
+            draw_text(r, x + 12.0, y + 56.0 + 26.0 * i as f32, 22.0, WHITE);
+        }
+    }
+
     fn wheel_panel(&self, x: f32, y: f32) {
         let me = &self.race.cars[0];
         draw_rectangle(x, y, 360.0, 120.0, Color::from_rgba(0, 0, 0, 140));
@@ -488,9 +594,10 @@ impl Game {
             "Up / W: accelerate      Down / S: brake, reverse when stopped",
             "Left, Right / A, D: steer      Space: handbrake",
             "R: reset car to track   N: new race   O: autopilot   P: pause",
-            "C: camera (chase, hood, TV, top)   T: telemetry",
+            "C: camera (chase, hood, TV, top)   T: tuning overlay   F: wheel forces",
             "M: wheel model (default, paper, angular-velocity, front-wheel, pacejka)",
-            "[ ]: v_theta -/+ 5 m/s   - =: mu_max -/+ 0.05   9 0: tyre grip -/+ 0.1",
+            "Tuning (T): - = mu_max, [ ] v_theta, 9 0 tyre grip, 5 6 asphalt, 7 8 grass",
+            "Ghost: your best flying lap, replayed from its recorded inputs",
             "H / F1: this help   Esc: quit (native)",
         ];
         let (w, h) = (screen_width(), screen_height());
@@ -575,7 +682,7 @@ async fn main() {
     // "GO!") rebinds a deleted texture in WebGL.
     let glyphs: Vec<char> = (' '..='~').chain(['■', '□', '°']).collect();
     let font = get_default_font();
-    for size in [20, 22, 24, 26, 32, 48, 96] {
+    for size in [20, 22, 24, 26, 30, 32, 48, 96] {
         font.populate_font_cache(&glyphs, size);
     }
     macroquad::logging::info!("RACER_START {}", game.report());
@@ -647,6 +754,11 @@ fn finish(game: &Game) {
         if let Some(path) = &game.opts.screenshot {
             img.export_png(path);
         }
+        let me = &game.race.cars[0];
+        println!(
+            "distance travelled along the track: {:.1} m",
+            me.progress - game.start_progress
+        );
         if let Some(path) = &game.opts.report {
             if let Err(e) = std::fs::write(path, format!("{report}\n")) {
                 eprintln!("racer: cannot write {path}: {e}");

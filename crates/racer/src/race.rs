@@ -481,6 +481,32 @@ impl Race {
         }
     }
 
+    /// Friction coefficient of every surface of `kind` on the circuit (dimensionless, clamped
+    /// to [0.05, 2]); the lap in progress no longer counts for the ghost.
+    pub fn set_surface_friction(&mut self, kind: wallwheel::SurfaceKind, friction: f64) {
+        let f = if friction.is_finite() {
+            friction.clamp(0.05, 2.0)
+        } else {
+            return;
+        };
+        for s in &mut self.track.ground.surfaces {
+            if s.kind == kind {
+                s.friction = f;
+            }
+        }
+        self.taint_recording();
+    }
+
+    /// Friction coefficient of the first surface of `kind` (None if the circuit has none).
+    pub fn surface_friction(&self, kind: wallwheel::SurfaceKind) -> Option<f64> {
+        self.track
+            .ground
+            .surfaces
+            .iter()
+            .find(|s| s.kind == kind)
+            .map(|s| s.friction)
+    }
+
     /// Switch the player's wheel model (the lap in progress no longer counts for the ghost).
     pub fn set_player_model(&mut self, model: Model) {
         self.cars[0].vehicle.set_model(model);
@@ -755,6 +781,16 @@ mod tests {
         race.tune_player(|s| s.v_theta = 40.0).unwrap();
         assert_eq!(race.cars[0].vehicle.settings().v_theta, 40.0);
         assert!(Race::new(6, Model::Default).is_err());
+        race.set_surface_friction(wallwheel::SurfaceKind::Grass, 9.0);
+        assert_eq!(
+            race.surface_friction(wallwheel::SurfaceKind::Grass),
+            Some(2.0)
+        );
+        race.set_surface_friction(wallwheel::SurfaceKind::Grass, f64::NAN);
+        assert_eq!(
+            race.surface_friction(wallwheel::SurfaceKind::Grass),
+            Some(2.0)
+        );
     }
 
     /// Every wheel model can be driven around by the computer for a while without blowing up.

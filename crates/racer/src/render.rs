@@ -6,8 +6,9 @@
 
 use macroquad::prelude::*;
 use racer::race::{Car, Pose};
-use racer::track::Track;
-use wallwheel::{Ground, Quat as Q, SurfaceKind, Vec3 as V3};
+use racer::skids::SkidMarks;
+use racer::track::{Track, P2};
+use wallwheel::{Ground, Quat as Q, SurfaceKind, Vec3 as V3, Vehicle};
 
 /// A world point or direction from the library's f64 to macroquad's f32.
 pub fn v3(p: V3) -> Vec3 {
@@ -18,24 +19,40 @@ pub fn v3(p: V3) -> Vec3 {
 const SUN: Vec3 = Vec3::new(0.35, 0.85, 0.40);
 
 fn shade(rgb: [u8; 3], n: Vec3) -> [u8; 4] {
+    shade_a(rgb, n, 255)
+}
+
+fn shade_a(rgb: [u8; 3], n: Vec3, alpha: u8) -> [u8; 4] {
     let k = 0.55 + 0.45 * n.normalize_or_zero().dot(SUN.normalize()).max(0.0);
     let f = |c: u8| ((c as f32) * k).min(255.0) as u8;
-    [f(rgb[0]), f(rgb[1]), f(rgb[2]), 255]
+    [f(rgb[0]), f(rgb[1]), f(rgb[2]), alpha]
 }
 
 /// Collects quads into meshes small enough for one macroquad draw call (its default batch
 /// holds 10 000 vertices and 5 000 indices).
-#[derive(Default)]
 pub struct MeshBuilder {
     pub meshes: Vec<Mesh>,
     vertices: Vec<Vertex>,
     indices: Vec<u16>,
+    /// Opacity of what [`MeshBuilder::quad`] adds (0–255).
+    pub alpha: u8,
+}
+
+impl Default for MeshBuilder {
+    fn default() -> Self {
+        MeshBuilder {
+            meshes: Vec::new(),
+            vertices: Vec::new(),
+            indices: Vec::new(),
+            alpha: 255,
+        }
+    }
 }
 
 impl MeshBuilder {
     /// A quad `a b c d` (in order around it), flat-shaded with normal `n`.
     pub fn quad(&mut self, p: [Vec3; 4], n: Vec3, rgb: [u8; 3]) {
-        let col = shade(rgb, n);
+        let col = shade_a(rgb, n, self.alpha);
         self.quad_colored(p, [col; 4]);
     }
 
@@ -138,6 +155,53 @@ impl MeshBuilder {
         ];
         for (p, n) in faces {
             self.quad(p, dir_ws(n), rgb);
+        }
+    }
+}
+
+impl MeshBuilder {
+    /// A wheel: a `sides`-sided prism about the body X axis at `center_vs`, steered by `steer`
+    /// (rad about the body's up axis) and turned by `spin` (rad, + rolling forward). Alternate
+    /// tread faces are lighter so that the spin reads on screen.
+    pub fn wheel(&mut self, pose: &Pose, center_vs: V3, radius: f64, steer: f64, spin: f64) {
+        const SIDES: usize = 10;
+        let turn = Q::from_yaw(steer);
+        let to_ws =
+            |p: V3| v3(pose.position_ws + pose.orientation.rotate(center_vs + turn.rotate(p)));
+        let dir_ws = |d: V3| v3(pose.orientation.rotate(turn.rotate(d)));
+        let hw = 0.13;
+        let ring = |k: usize, x: f64| {
+            let a = spin + core::f64::consts::TAU * k as f64 / SIDES as f64;
+            V3::new(x, radius * libm::cos(a), radius * libm::sin(a))
+        };
+        for k in 0..SIDES {
+            let (a0, a1) = (ring(k, hw), ring(k + 1, hw));
+            let (b0, b1) = (ring(k, -hw), ring(k + 1, -hw));
+            let mid = (a0 + a1) * 0.5;
+            let n = dir_ws(V3::new(0.0, mid.y, mid.z));
+            let rgb = if k % 2 == 0 {
+                [30, 30, 32]
+            } else {
+                [70, 70, 74]
+            };
+            self.quad([to_ws(a0), to_ws(a1), to_ws(b1), to_ws(b0)], n, rgb);
+            // Caps: the rim, with one bright spoke.
+            let c = if k == 0 {
+                [220, 220, 220]
+            } else {
+                [150, 150, 155]
+            };
+            let (ca, cb) = (V3::new(hw, 0.0, 0.0), V3::new(-hw, 0.0, 0.0));
+            self.quad(
+                [to_ws(ca), to_ws(a0), to_ws(a1), to_ws(ca)],
+                dir_ws(V3::X),
+                c,
+            );
+            self.quad(
+                [to_ws(cb), to_ws(b1), to_ws(b0), to_ws(cb)],
+                dir_ws(-V3::X),
+                c,
+            );
         }
     }
 }
@@ -280,6 +344,7 @@ impl Scenery {
                 );
             }
         }
+        decorations(&mut mb, track);
         Scenery {
             meshes: mb.finish(),
         }
@@ -292,18 +357,18 @@ impl Scenery {
     }
 }
 
-/// Add a car at `pose` to `mb`: body, cabin, four wheels (steered, at their suspension travel).
-pub fn car(mb: &mut MeshBuilder, car: &Car, pose: &Pose) {
-    let s = car.vehicle.settings();
+/// Add a car at `pose` to `mb`: body, cabin, spoiler, four wheels (steered, spinning, at their
+/// suspension travel).
+pub fn car(mb: &mut MeshBuilder, vehicle: &Vehicle, color: [u8; 3], pose: &Pose) {
+    let s = vehicle.settings();
     let size = V3::from_array(s.chassis_size);
     let off = V3::from_array(s.chassis_offset);
     let lower = V3::new(0.5 * size.x, 0.28 * size.y, 0.5 * size.z);
     let body_c = off + V3::new(0.0, -0.5 * size.y + lower.y + 0.05, 0.0);
-    mb.cuboid(pose, body_c, lower, 0.0, car.color);
+    mb.cuboid(pose, body_c, lower, 0.0, color);
     let cabin = V3::new(0.42 * size.x, 0.2 * size.y, 0.24 * size.z);
     let cabin_c = body_c + V3::new(0.0, lower.y + cabin.y, -0.08 * size.z);
     mb.cuboid(pose, cabin_c, cabin, 0.0, [40, 50, 70]);
-    // Spoiler.
     let wing_c = body_c + V3::new(0.0, lower.y + 0.12, -0.47 * size.z);
     mb.cuboid(
         pose,
@@ -312,27 +377,194 @@ pub fn car(mb: &mut MeshBuilder, car: &Car, pose: &Pose) {
         0.0,
         [30, 30, 30],
     );
+    // Head and tail lights.
+    for x in [-0.32 * size.x, 0.32 * size.x] {
+        let front = body_c + V3::new(x, 0.3 * lower.y, 0.5 * size.z);
+        mb.cuboid(pose, front, V3::new(0.14, 0.05, 0.02), 0.0, [255, 250, 210]);
+        let back = body_c + V3::new(x, 0.3 * lower.y, -0.5 * size.z);
+        mb.cuboid(pose, back, V3::new(0.14, 0.05, 0.02), 0.0, [200, 20, 20]);
+    }
     // Wheels where the last step put them, carried along the drawn pose.
-    let body = car.vehicle.body();
+    let body = vehicle.body();
     let inv = body.orientation.conjugate();
-    for (i, w) in car.vehicle.telemetry().iter().enumerate() {
+    for (i, w) in vehicle.telemetry().iter().enumerate() {
         let c_vs = if w.center_ws == V3::ZERO {
             s.mount_vs(i) - V3::Y * s.suspension_rest_length
         } else {
             inv.rotate(w.center_ws - body.position_ws)
         };
-        let r = s.wheel_radius;
-        mb.cuboid(pose, c_vs, V3::new(0.13, r, r), w.steer, [25, 25, 25]);
+        let spin = vehicle.state().wheels[i].spin;
+        mb.wheel(pose, c_vs, s.wheel_radius, w.steer, spin);
     }
 }
 
-/// Draw all cars (one mesh per frame).
-pub fn cars(cars: &[Car], poses: &[Pose]) {
+/// Draw all cars, and the ghost (translucent) if there is one.
+pub fn cars(cars: &[Car], poses: &[Pose], ghost: Option<(&Vehicle, Pose)>) {
     let mut mb = MeshBuilder::default();
     for (c, p) in cars.iter().zip(poses) {
-        car(&mut mb, c, p);
+        car(&mut mb, &c.vehicle, c.color, p);
+    }
+    if let Some((v, pose)) = ghost {
+        mb.alpha = 90;
+        car(&mut mb, v, [230, 235, 255], &pose);
     }
     for m in mb.finish() {
         draw_mesh(&m);
+    }
+}
+
+/// Skid marks as dark strips on the road, fading with age.
+pub fn skids(skids: &SkidMarks, now: f64) {
+    let mut mb = MeshBuilder::default();
+    for m in &skids.marks {
+        let a = m.opacity(now);
+        if a <= 0.0 {
+            continue;
+        }
+        let n = m.normal_ws;
+        let along = m.to_ws - m.from_ws;
+        let side = n.cross(along).normalize_or_zero() * 0.11;
+        let lift = n * 0.07;
+        let (p, q) = (m.from_ws + lift, m.to_ws + lift);
+        let col = [20, 20, 20, (200.0 * a) as u8];
+        mb.quad_colored(
+            [v3(p - side), v3(p + side), v3(q + side), v3(q - side)],
+            [col; 4],
+        );
+    }
+    for m in mb.finish() {
+        draw_mesh(&m);
+    }
+}
+
+/// A deterministic pseudo-random number in [0, 1) from an integer.
+fn hash01(k: u64) -> f64 {
+    let mut x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0xD1B5_4A32_D192_ED03;
+    x ^= x >> 29;
+    x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x ^= x >> 32;
+    (x >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// Trees, a grandstand along the main straight and a ring of distant hills under the sky.
+pub fn decorations(mb: &mut MeshBuilder, track: &Track) {
+    let g = &track.ground;
+    let (x0, z0, x1, z1) = g.bounds();
+    let clear = |p: P2| {
+        let pr = track.project(p, None);
+        let road = track.sample(pr.index);
+        let side = if pr.lateral >= 0.0 { 0 } else { 1 };
+        pr.lateral.abs() > road.barrier[side] + 4.0
+    };
+    let mut placed = 0;
+    for k in 0..4000u64 {
+        if placed >= 260 {
+            break;
+        }
+        let p = P2::new(
+            x0 + 4.0 + hash01(2 * k) * (x1 - x0 - 8.0),
+            z0 + 4.0 + hash01(2 * k + 1) * (z1 - z0 - 8.0),
+        );
+        if !clear(p) {
+            continue;
+        }
+        let Some(gs) = g.sample(p.x, p.z) else {
+            continue;
+        };
+        placed += 1;
+        let base = vec3(p.x as f32, gs.height as f32, p.z as f32);
+        let h = 5.0 + 4.0 * hash01(9000 + k) as f32;
+        let r = 1.4 + 0.8 * hash01(7000 + k) as f32;
+        tree(mb, base, h, r);
+    }
+    // Grandstand on the outside of the main straight (right of the start line).
+    let s0 = track.samples[0];
+    for step in 0..5 {
+        for seg in -12..12 {
+            let (c, t) = track.point_at(seg as f64 * 3.0);
+            let l = t.left();
+            let d = s0.barrier[1] + 3.0 + step as f64 * 1.2;
+            let a = c.plus(l.scale(-d));
+            let b = track.point_at(seg as f64 * 3.0 + 3.0).0.plus(l.scale(-d));
+            let h = g.sample(a.x, a.z).map_or(0.0, |s| s.height) as f32;
+            let y = h + 0.6 * (step + 1) as f32;
+            let out = l.scale(-1.2);
+            let rgb = if (seg + step) % 2 == 0 {
+                [90, 100, 140]
+            } else {
+                [110, 120, 160]
+            };
+            let (ax, az, bx, bz) = (a.x as f32, a.z as f32, b.x as f32, b.z as f32);
+            let (ox, oz) = (out.x as f32, out.z as f32);
+            mb.quad(
+                [
+                    vec3(ax, y, az),
+                    vec3(bx, y, bz),
+                    vec3(bx + ox, y, bz + oz),
+                    vec3(ax + ox, y, az + oz),
+                ],
+                Vec3::Y,
+                rgb,
+            );
+            mb.quad(
+                [
+                    vec3(ax, h - 0.5, az),
+                    vec3(bx, h - 0.5, bz),
+                    vec3(bx, y, bz),
+                    vec3(ax, y, az),
+                ],
+                vec3(l.x as f32, 0.0, l.z as f32),
+                [150, 150, 150],
+            );
+        }
+    }
+    // Distant hills: a ring of slopes beyond the terrain, under a hazy sky.
+    let cx = (0.5 * (x0 + x1)) as f32;
+    let cz = (0.5 * (z0 + z1)) as f32;
+    let r0 = 0.5 * ((x1 - x0).max(z1 - z0)) as f32 * 1.35;
+    let n = 64;
+    for k in 0..n {
+        let a0 = k as f32 / n as f32 * std::f32::consts::TAU;
+        let a1 = (k + 1) as f32 / n as f32 * std::f32::consts::TAU;
+        let h0 = 25.0 + 35.0 * hash01(500 + k as u64) as f32;
+        let h1 = 25.0 + 35.0 * hash01(500 + ((k + 1) % n) as u64) as f32;
+        let p = |a: f32, r: f32, y: f32| vec3(cx + r * a.cos(), y, cz + r * a.sin());
+        let base = [88, 120, 80];
+        let top = [120, 150, 120];
+        let c = |rgb: [u8; 3]| [rgb[0], rgb[1], rgb[2], 255];
+        mb.quad_colored(
+            [
+                p(a0, r0 * 0.7, -8.0),
+                p(a1, r0 * 0.7, -8.0),
+                p(a1, r0, h1),
+                p(a0, r0, h0),
+            ],
+            [c(base), c(base), c(top), c(top)],
+        );
+    }
+}
+
+fn tree(mb: &mut MeshBuilder, base: Vec3, height: f32, radius: f32) {
+    let trunk = 0.25;
+    let sides = 6;
+    let ring = |k: usize, r: f32, y: f32| {
+        let a = k as f32 / sides as f32 * std::f32::consts::TAU;
+        base + vec3(r * a.cos(), y, r * a.sin())
+    };
+    for k in 0..sides {
+        let (a, b) = (ring(k, trunk, 0.0), ring(k + 1, trunk, 0.0));
+        let (c, d) = (
+            ring(k + 1, trunk, 0.35 * height),
+            ring(k, trunk, 0.35 * height),
+        );
+        let n = (a + b) * 0.5 - base;
+        mb.quad([a, b, c, d], vec3(n.x, 0.0, n.z), [100, 70, 40]);
+        // Two stacked cones of foliage.
+        for (y0, y1, r) in [(0.3, 0.75, radius), (0.6, 1.0, 0.7 * radius)] {
+            let (a, b) = (ring(k, r, y0 * height), ring(k + 1, r, y0 * height));
+            let tip = base + vec3(0.0, y1 * height, 0.0);
+            let n = (a + b) * 0.5 - base;
+            mb.quad([a, b, tip, tip], vec3(n.x, r * 0.6, n.z), [40, 105, 45]);
+        }
     }
 }

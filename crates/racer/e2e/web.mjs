@@ -7,11 +7,11 @@
 //  2. Keyboard: hold ArrowUp (and a little ArrowLeft) through the page; the car must move.
 //
 // Usage: node web.mjs WEB_DIR OUT_DIR   (env: CHROMIUM, FRAMES, EXPECT_HASH)
-import http from "node:http";
 import fs from "node:fs";
 import path from "node:path";
 import { execSync } from "node:child_process";
 import { chromium } from "playwright-core";
+import { serve } from "./serve.mjs";
 
 const [webDir, outDir] = process.argv.slice(2);
 if (!webDir || !outDir) {
@@ -23,18 +23,7 @@ const frames = Number(process.env.FRAMES || 420);
 const executablePath =
   process.env.CHROMIUM || execSync("command -v chromium || command -v chromium-browser").toString().trim();
 
-const types = { ".html": "text/html", ".js": "text/javascript", ".wasm": "application/wasm" };
-const server = http.createServer((req, res) => {
-  const name = path.basename(new URL(req.url, "http://x").pathname) || "index.html";
-  const file = path.join(webDir, name);
-  if (!fs.existsSync(file)) {
-    res.writeHead(404).end();
-    return;
-  }
-  res.writeHead(200, { "content-type": types[path.extname(name)] || "application/octet-stream" });
-  fs.createReadStream(file).pipe(res);
-});
-await new Promise((ok) => server.listen(0, "127.0.0.1", ok));
+const server = await serve(webDir, 0);
 const port = server.address().port;
 
 const failures = [];
@@ -77,7 +66,23 @@ async function run(name, query, keys) {
   while (!start && errors.length === 0 && Date.now() < deadline) await page.waitForTimeout(100);
   if (keys && start) await keys(page);
   while (!done && Date.now() < deadline) await page.waitForTimeout(250);
-  await page.screenshot({ path: path.join(outDir, `${name}.png`) });
+  const png = await page.screenshot({ path: path.join(outDir, `${name}.png`) });
+  // Decode the page's screenshot in the page itself and count its colours: not blank.
+  const shot = await page.evaluate(async (b64) => {
+    const img = new Image();
+    img.src = "data:image/png;base64," + b64;
+    await img.decode();
+    const c = document.createElement("canvas");
+    c.width = img.width;
+    c.height = img.height;
+    const g = c.getContext("2d");
+    g.drawImage(img, 0, 0);
+    const d = g.getImageData(0, 0, c.width, c.height).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4) seen.add((d[i] >> 4) << 8 | (d[i + 1] >> 4) << 4 | (d[i + 2] >> 4));
+    return { colours: seen.size, width: c.width, height: c.height };
+  }, png.toString("base64"));
+  check(shot.colours > 40, `${name}: page screenshot ${shot.width}x${shot.height} has ${shot.colours} colours`);
   if (keys) for (const k of ["ArrowUp", "ArrowLeft"]) await page.keyboard.up(k);
   await page.close();
   check(errors.length === 0, `${name}: no page errors ${errors.length ? JSON.stringify(errors) : ""}`);

@@ -100,16 +100,22 @@ impl Game {
         let race_start_progress = race.cars[0].progress;
         let scenery = render::Scenery::build(&race.track);
         let p = v3(race.cars[0].vehicle.body().position_ws);
+        let (help, tuning, forces, cam) = (opts.help, opts.tuning, opts.forces, opts.camera);
         Ok(Game {
             opts,
             race,
             accumulator: 0.0,
             paused: false,
-            help: false,
-            tuning: false,
-            telemetry: false,
+            help,
+            tuning,
+            telemetry: forces,
             skids: SkidMarks::default(),
-            camera: CameraMode::Chase,
+            camera: [
+                CameraMode::Chase,
+                CameraMode::Hood,
+                CameraMode::Tv,
+                CameraMode::Top,
+            ][cam.min(3)],
             cam_pos: p + vec3(0.0, 30.0, -30.0),
             cam_target: p,
             scenery,

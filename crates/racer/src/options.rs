@@ -18,7 +18,16 @@ pub struct Options {
     pub opponents: usize,
     /// The player's wheel model.
     pub model: Model,
+    /// Start camera: 0 chase, 1 hood, 2 TV, 3 top.
+    pub camera: usize,
+    /// Overlays open at the start: help, tuning, forces (F).
+    pub help: bool,
+    pub tuning: bool,
+    pub forces: bool,
 }
+
+/// Camera names for `--camera`, in the order the C key cycles them.
+pub const CAMERAS: [&str; 4] = ["chase", "hood", "tv", "top"];
 
 impl Default for Options {
     fn default() -> Self {
@@ -29,12 +38,17 @@ impl Default for Options {
             report: None,
             opponents: 3,
             model: Model::Default,
+            camera: 0,
+            help: false,
+            tuning: false,
+            forces: false,
         }
     }
 }
 
 pub const USAGE: &str = "usage: racer [--autopilot] [--frames N] [--screenshot FILE.png] \
-[--report FILE.json] [--opponents 0-5] [--model default|paper|angular-velocity|front-wheel|pacejka]";
+[--report FILE.json] [--opponents 0-5] [--model default|paper|angular-velocity|front-wheel|pacejka] \
+[--camera chase|hood|tv|top] [--overlay help|tuning|forces]...";
 
 impl Options {
     /// Parse arguments (without the program name). Errors say what was wrong.
@@ -67,6 +81,19 @@ impl Options {
                     o.model = Model::from_name(&v)
                         .ok_or_else(|| format!("`--model {v}`: unknown wheel model"))?;
                 }
+                "--camera" => {
+                    let v = value("--camera")?;
+                    o.camera = CAMERAS
+                        .iter()
+                        .position(|c| *c == v)
+                        .ok_or_else(|| format!("`--camera {v}`: one of {}", CAMERAS.join(", ")))?;
+                }
+                "--overlay" => match value("--overlay")?.as_str() {
+                    "help" => o.help = true,
+                    "tuning" => o.tuning = true,
+                    "forces" => o.forces = true,
+                    v => return Err(format!("`--overlay {v}`: one of help, tuning, forces")),
+                },
                 "-h" | "--help" => return Err(USAGE.to_string()),
                 other => return Err(format!("unknown argument `{other}`")),
             }
@@ -108,6 +135,8 @@ mod tests {
         assert_eq!(o.report.as_deref(), Some("r.json"));
         assert_eq!(o.opponents, 1);
         assert_eq!(o.model, Model::Paper);
+        let o = parse("--camera top --overlay tuning --overlay help").unwrap();
+        assert!(o.camera == 3 && o.tuning && o.help && !o.forces);
         assert_eq!(parse("").unwrap(), Options::default());
     }
 
@@ -120,6 +149,8 @@ mod tests {
             "--frames x",
             "--opponents 9",
             "--model warp",
+            "--camera sky",
+            "--overlay x",
             "--fly",
         ] {
             assert!(parse(bad).is_err(), "{bad}");

@@ -36,7 +36,11 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &[String]) -> Result<(), Failure> {
-    let usage = |m: &str| Failure::Input(format!("{m}; {}", USAGE.replace('\n', " | ")));
+    let usage = |m: &str| {
+        Failure::Input(format!(
+            "{m}; usage: wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary] | wallwheel hash SCENARIO.toml"
+        ))
+    };
     match args.first().map(String::as_str) {
         Some("run") => {
             let mut scenario = None;

@@ -104,35 +104,39 @@ pub fn solve_contact(
 }
 
 /// An implicit spring-damper along a row (stiffness `k` N/m, damping `c` N·s/m), pushing only:
-/// with position error `c_err = s − L0` (m, negative when compressed) the converged impulse is
+/// with position error `C = s − L0` (m, negative when compressed) the converged impulse is
 /// `λ = −dt (k (C + dt Ċ₂) + c Ċ₂)` with `Ċ₂` the velocity after the impulse (implicit Euler,
-/// stable at any step). Per iteration (Catto's soft constraint with physical k and c):
-/// `Δλ = −(Ċ + bias + γ λ) / (n·Kn + γ)`, `γ = 1/(dt (dt k + c))`, `bias = k C / (dt k + c)`.
+/// stable at any step). Per iteration this is Catto's soft constraint with physical k and c,
+/// `Δλ = −(Ċ + bias + γ λ) / (n·Kn + γ)` with `γ = 1/h`, `h = dt (dt k + c)`,
+/// `bias = k C / (dt k + c)`, written multiplied through by `h`:
+/// `Δλ = −(h Ċ + dt k C + λ) / (h n·Kn + 1)`, which stays finite for any dt > 0 (γ overflows
+/// for dt near 1e-160: the fuzzer found that with zero damping).
 ///
 /// The force is capped at `max_force` (N), as a real damper's blow-off valve caps it at high
 /// shaft speed: without a wheel mass to absorb it, a curb hit at speed would otherwise throw the
 /// body upward (a 0.1 m curb at 100 m/s launched the car at 18 m/s before the cap).
 #[derive(Clone, Copy, Debug)]
 pub struct Spring {
-    pub gamma: f64,
-    pub bias: f64,
+    /// `dt (dt k + c)` (s²·N/m).
+    pub h: f64,
+    /// `dt k C` (N·s).
+    pub position_impulse: f64,
     /// Largest impulse in one step (N·s).
     pub max_impulse: f64,
 }
 
 impl Spring {
     pub fn new(k: f64, c: f64, c_err: f64, max_force: f64, dt: f64) -> Spring {
-        let h = dt * (dt * k + c);
         Spring {
-            gamma: 1.0 / h,
-            bias: k * c_err / (dt * k + c),
+            h: dt * (dt * k + c),
+            position_impulse: dt * k * c_err,
             max_impulse: max_force * dt,
         }
     }
 
     pub fn solve(&self, row: &Row, body: &mut RigidBody, acc: f64) -> f64 {
         let vn = row.velocity(body);
-        let delta = -(vn + self.bias + self.gamma * acc) / (row.inv_mass + self.gamma);
+        let delta = -(self.h * vn + self.position_impulse + acc) / (self.h * row.inv_mass + 1.0);
         let new = (acc + delta).clamp(0.0, self.max_impulse);
         row.apply(body, new - acc);
         new

@@ -216,3 +216,33 @@ fn parked_on_15_degrees_holds_at_every_step_size() {
         }
     }
 }
+
+/// Regression (found by the `step` fuzzer): a step of 2.8e-176 s with zero suspension damping
+/// made the spring's softness 1/(dt (dt k + c)) overflow to infinity and the state NaN. Any dt
+/// in (0, 0.1] must give a finite state.
+#[test]
+fn fuzz_tiny_dt_with_zero_damping_stays_finite() {
+    let ground = Plane::flat();
+    let s = VehicleSettings {
+        suspension_damping: 0.0,
+        ..VehicleSettings::bmw320i()
+    };
+    for dt in [2.8e-176, 1e-300, f64::MIN_POSITIVE, 1e-9, 0.1] {
+        let mut v = Vehicle::new(s.clone(), Model::Default).unwrap();
+        v.place(&ground, 0.0, 0.0, 0.3, 20.0).unwrap();
+        for _ in 0..10 {
+            v.step(
+                &ground,
+                &Controls {
+                    throttle: 0.5,
+                    brake: 0.5,
+                    steer: 0.2,
+                    ..Default::default()
+                },
+                dt,
+            )
+            .unwrap();
+            assert!(finite(&v), "dt {dt}: {:?}", v.body());
+        }
+    }
+}

@@ -51,3 +51,8 @@ pub use ground::{Ground, GroundSample, Heightfield, Plane, Surface, SurfaceKind,
 pub use math::{Mat3, Quat, Vec3};
 pub use settings::{Contact, Controls, Drive, Model, SettingsError, VehicleSettings};
 pub use vehicle::{euler_angles, StepError, Vehicle, VehicleState, WheelTelemetry, HASH_SEED};
+
+/// The README's Rust example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;

@@ -199,8 +199,10 @@ impl Derived {
         let l = s.wheelbase();
         let w = s.mass * s.gravity;
         let (load_f, load_r) = (0.5 * w * s.cg_to_rear / l, 0.5 * w * s.cg_to_front / l);
+        // A spring too soft to carry its share bottoms out: at most the whole rest length
+        // (found by the `step` fuzzer: k = 7e-312 N/m put the car at −∞).
         let comp = |load: f64| match s.contact {
-            Contact::Suspension => load / s.suspension_stiffness,
+            Contact::Suspension => (load / s.suspension_stiffness).min(s.suspension_rest_length),
             Contact::Rigid => 0.0,
         };
         let h = |load: f64| s.suspension_rest_length - comp(load) + s.wheel_radius - s.mount_height;

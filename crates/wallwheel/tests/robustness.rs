@@ -246,3 +246,20 @@ fn fuzz_tiny_dt_with_zero_damping_stays_finite() {
         }
     }
 }
+
+/// Regression (found by the `step` fuzzer): a suspension of 7e-312 N/m is valid but cannot
+/// carry the car; placing it computed a static compression of +∞ and a NaN pose. The car now
+/// starts bottomed out on finite numbers and stays finite.
+#[test]
+fn fuzz_spring_too_soft_to_carry_the_car_places_finite() {
+    let ground = Plane::flat();
+    let s = VehicleSettings { suspension_stiffness: 6.78767882074e-312, ..VehicleSettings::bmw320i() };
+    let mut v = Vehicle::new(s, Model::Default).unwrap();
+    v.place(&ground, 0.0, 0.0, 0.0, 5.0).unwrap();
+    assert!(finite(&v));
+    for _ in 0..240 {
+        v.step(&ground, &Controls::default(), DT).unwrap();
+        assert!(finite(&v));
+    }
+    assert!(chassis_penetration(&v, &ground) < 0.05, "rests on its chassis");
+}

@@ -83,36 +83,36 @@ pub enum Drive {
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleSettings {
     // --- body ---
-    /// Mass (kg), (0, 1e6].
+    /// Mass (kg), [1, 1e6].
     pub mass: f64,
-    /// Principal inertia about the vehicle X (pitch), Y (yaw), Z (roll) axes (kg·m²), each > 0;
+    /// Principal inertia about the vehicle X (pitch), Y (yaw), Z (roll) axes (kg·m²), each in [0.01, 1e8];
     /// `[0, 0, 0]` computes it from `chassis_size` and `mass` as a solid box.
     pub inertia: [f64; 3],
-    /// Chassis box full size along X (width), Y (height), Z (length) (m), each in (0, 50].
+    /// Chassis box full size along X (width), Y (height), Z (length) (m), each in [0.01, 50].
     /// Used for chassis-ground contact and, with `inertia = [0, 0, 0]`, for the inertia.
     pub chassis_size: [f64; 3],
     /// Centre of the chassis box relative to the centre of mass, vehicle frame (m), each in [−10, 10].
     pub chassis_offset: [f64; 3],
     // --- geometry ---
-    /// Distance from the centre of mass forward to the front axle (m), (0, 10].
+    /// Distance from the centre of mass forward to the front axle (m), [0.01, 10].
     pub cg_to_front: f64,
-    /// Distance from the centre of mass back to the rear axle (m), (0, 10].
+    /// Distance from the centre of mass back to the rear axle (m), [0.01, 10].
     pub cg_to_rear: f64,
-    /// Front track, between the front wheels' centres (m), (0, 10].
+    /// Front track, between the front wheels' centres (m), [0.01, 10].
     pub track_front: f64,
-    /// Rear track (m), (0, 10].
+    /// Rear track (m), [0.01, 10].
     pub track_rear: f64,
-    /// Wheel radius (m), (0, 2].
+    /// Wheel radius (m), [0.01, 2].
     pub wheel_radius: f64,
     /// Height of the suspension mounts above the centre of mass, vehicle +Y (m), [−2, 2].
     pub mount_height: f64,
     // --- ground contact ---
     /// Suspension or rigid wheels.
     pub contact: Contact,
-    /// Suspension length at zero spring force, mount to wheel centre (m), (0, 2]. With rigid
+    /// Suspension length at zero spring force, mount to wheel centre (m), [0.01, 2]. With rigid
     /// wheels, the fixed mount-to-centre distance.
     pub suspension_rest_length: f64,
-    /// Spring stiffness per wheel (N/m), (0, 1e7].
+    /// Spring stiffness per wheel (N/m), [1, 1e7].
     pub suspension_stiffness: f64,
     /// Damping per wheel (N·s/m), [0, 1e6].
     pub suspension_damping: f64,
@@ -404,20 +404,20 @@ impl VehicleSettings {
                 )?
             };
         }
-        range!(mass, open 0.0, 1e6, "(kg)");
+        range!(mass, closed 1.0, 1e6, "(kg)");
         let zero_inertia = self.inertia == [0.0, 0.0, 0.0];
         for (k, &v) in self.inertia.iter().enumerate() {
             const F: [&str; 3] = ["inertia[0]", "inertia[1]", "inertia[2]"];
             check(
                 F[k],
                 v,
-                zero_inertia || (v > 0.0 && v <= 1e8),
-                "in (0, 1e8] (kg·m²), or all three 0 to derive from the chassis box",
+                zero_inertia || (0.01..=1e8).contains(&v),
+                "in [0.01, 1e8] (kg·m²), or all three 0 to derive from the chassis box",
             )?;
         }
         for (k, &v) in self.chassis_size.iter().enumerate() {
             const F: [&str; 3] = ["chassis_size[0]", "chassis_size[1]", "chassis_size[2]"];
-            check(F[k], v, v > 0.0 && v <= 50.0, "in (0, 50] (m)")?;
+            check(F[k], v, (0.01..=50.0).contains(&v), "in [0.01, 50] (m)")?;
         }
         for (k, &v) in self.chassis_offset.iter().enumerate() {
             const F: [&str; 3] = [
@@ -427,14 +427,14 @@ impl VehicleSettings {
             ];
             check(F[k], v, (-10.0..=10.0).contains(&v), "in [-10, 10] (m)")?;
         }
-        range!(cg_to_front, open 0.0, 10.0, "(m)");
-        range!(cg_to_rear, open 0.0, 10.0, "(m)");
-        range!(track_front, open 0.0, 10.0, "(m)");
-        range!(track_rear, open 0.0, 10.0, "(m)");
-        range!(wheel_radius, open 0.0, 2.0, "(m)");
+        range!(cg_to_front, closed 0.01, 10.0, "(m)");
+        range!(cg_to_rear, closed 0.01, 10.0, "(m)");
+        range!(track_front, closed 0.01, 10.0, "(m)");
+        range!(track_rear, closed 0.01, 10.0, "(m)");
+        range!(wheel_radius, closed 0.01, 2.0, "(m)");
         range!(mount_height, closed - 2.0, 2.0, "(m)");
-        range!(suspension_rest_length, open 0.0, 2.0, "(m)");
-        range!(suspension_stiffness, open 0.0, 1e7, "(N/m)");
+        range!(suspension_rest_length, closed 0.01, 2.0, "(m)");
+        range!(suspension_stiffness, closed 1.0, 1e7, "(N/m)");
         range!(suspension_damping, closed 0.0, 1e6, "(N·s/m)");
         range!(engine_force, closed 0.0, 1e6, "(N)");
         range!(engine_power, closed 0.0, 1e8, "(W)");

@@ -247,13 +247,17 @@ fn fuzz_tiny_dt_with_zero_damping_stays_finite() {
     }
 }
 
-/// Regression (found by the `step` fuzzer): a suspension of 7e-312 N/m is valid but cannot
-/// carry the car; placing it computed a static compression of +∞ and a NaN pose. The car now
-/// starts bottomed out on finite numbers and stays finite.
+/// Regression (found by the `step` fuzzer): a suspension of 7e-312 N/m was valid but could not
+/// carry the car; placing it computed a static compression of +∞ and a NaN pose. Such a spring
+/// is now out of range, and a valid spring too soft for its load (1 N/m here) starts bottomed
+/// out on finite numbers and stays finite.
 #[test]
 fn fuzz_spring_too_soft_to_carry_the_car_places_finite() {
     let ground = Plane::flat();
-    let s = VehicleSettings { suspension_stiffness: 6.78767882074e-312, ..VehicleSettings::bmw320i() };
+    let s = VehicleSettings {
+        suspension_stiffness: 1.0,
+        ..VehicleSettings::bmw320i()
+    };
     let mut v = Vehicle::new(s, Model::Default).unwrap();
     v.place(&ground, 0.0, 0.0, 0.0, 5.0).unwrap();
     assert!(finite(&v));
@@ -261,5 +265,56 @@ fn fuzz_spring_too_soft_to_carry_the_car_places_finite() {
         v.step(&ground, &Controls::default(), DT).unwrap();
         assert!(finite(&v));
     }
-    assert!(chassis_penetration(&v, &ground) < 0.05, "rests on its chassis");
+    assert!(
+        chassis_penetration(&v, &ground) < 0.05,
+        "rests on its chassis"
+    );
+}
+
+/// Regression (found by the `step` fuzzer): a mass of 7e-304 kg was "in (0, 1e6]", and the
+/// engine's impulse divided by it overflowed to infinity. The ranges now start at physical
+/// values (mass ≥ 1 kg, lengths ≥ 1 cm, inertia ≥ 0.01 kg·m², stiffness ≥ 1 N/m), and such
+/// settings are named errors.
+#[test]
+fn fuzz_near_zero_mass_and_sizes_are_rejected() {
+    let d = VehicleSettings::bmw320i();
+    for (field, s) in [
+        (
+            "mass",
+            VehicleSettings {
+                mass: 7.38e-304,
+                ..d.clone()
+            },
+        ),
+        (
+            "inertia[0]",
+            VehicleSettings {
+                inertia: [1e-300, 1.0, 1.0],
+                ..d.clone()
+            },
+        ),
+        (
+            "chassis_size[1]",
+            VehicleSettings {
+                chassis_size: [1.0, 1e-300, 1.0],
+                ..d.clone()
+            },
+        ),
+        (
+            "wheel_radius",
+            VehicleSettings {
+                wheel_radius: 1e-300,
+                ..d.clone()
+            },
+        ),
+        (
+            "suspension_stiffness",
+            VehicleSettings {
+                suspension_stiffness: 7e-312,
+                ..d.clone()
+            },
+        ),
+    ] {
+        assert_eq!(Vehicle::new(s, Model::Default).unwrap_err().field, field);
+    }
 }

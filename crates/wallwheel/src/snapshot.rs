@@ -44,15 +44,20 @@ fn fnv(bytes: &[u8]) -> u64 {
     h
 }
 
-fn count() -> usize {
-    let mut s = crate::vehicle::VehicleState {
+/// A state to read bytes into (every number is overwritten).
+fn blank() -> VehicleState {
+    VehicleState {
         body: crate::body::RigidBody::new(1.0, crate::math::Vec3::new(1.0, 1.0, 1.0)),
         steer: 0.0,
         time: 0.0,
         wheels: Default::default(),
-    };
+    }
+}
+
+/// How many numbers a state holds.
+fn count() -> usize {
     let mut n = 0;
-    s.visit(&mut |_| n += 1);
+    blank().visit(&mut |_| n += 1);
     n
 }
 
@@ -83,12 +88,7 @@ impl VehicleState {
         if fnv(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
             return Err(SnapshotError::BadChecksum);
         }
-        let mut s = VehicleState {
-            body: crate::body::RigidBody::new(1.0, crate::math::Vec3::new(1.0, 1.0, 1.0)),
-            steer: 0.0,
-            time: 0.0,
-            wheels: Default::default(),
-        };
+        let mut s = blank();
         let mut k = 4;
         let mut ok = true;
         s.visit(&mut |v| {

@@ -1,12 +1,14 @@
 //! The vehicle: settings + state + [`Vehicle::step`], which reads as its list of stages.
 //!
 //! ```text
-//! step:  steering → external forces (gravity, drag) → ground query (wheels, chassis corners)
-//!        → rows (normal, longitudinal, lateral per wheel; chassis corners)
-//!        → solve (default: warm start + iterated sequential impulses; paper: one snapshot)
-//!        → integrate → telemetry
+//! step:  steering → in substeps of at most 0.5 m travel:
+//!          external forces (gravity, drag) → ground query (wheels, chassis corners)
+//!          → rows (normal, longitudinal, lateral per wheel; chassis corners)
+//!          → solve (default, pacejka: warm start + iterated sequential impulses;
+//!                   paper: eq. 5–8 once per wheel from the current velocity)
+//!          → integrate → telemetry
 //! ```
-//! The kinematic baselines replace the middle stages with [`crate::kinematic`].
+//! The kinematic baselines replace the substeps with [`crate::kinematic`].
 
 use crate::body::RigidBody;
 use crate::ground::{Ground, SurfaceKind};

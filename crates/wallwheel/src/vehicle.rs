@@ -1,12 +1,14 @@
 //! The vehicle: settings + state + [`Vehicle::step`], which reads as its list of stages.
 //!
 //! ```text
-//! step:  steering → external forces (gravity, drag) → ground query (wheels, chassis corners)
-//!        → rows (normal, longitudinal, lateral per wheel; chassis corners)
-//!        → solve (default: warm start + iterated sequential impulses; paper: one snapshot)
-//!        → integrate → telemetry
+//! step:  steering → in substeps of at most 0.5 m travel:
+//!          external forces (gravity, drag) → ground query (wheels, chassis corners)
+//!          → rows (normal, longitudinal, lateral per wheel; chassis corners)
+//!          → solve (default, pacejka: warm start + iterated sequential impulses;
+//!                   paper: eq. 5–8 once per wheel from the current velocity)
+//!          → integrate → telemetry
 //! ```
-//! The kinematic baselines replace the middle stages with [`crate::kinematic`].
+//! The kinematic baselines replace the substeps with [`crate::kinematic`].
 
 use crate::body::RigidBody;
 use crate::ground::{Ground, SurfaceKind};
@@ -199,8 +201,10 @@ impl Derived {
         let l = s.wheelbase();
         let w = s.mass * s.gravity;
         let (load_f, load_r) = (0.5 * w * s.cg_to_rear / l, 0.5 * w * s.cg_to_front / l);
+        // A spring too soft to carry its share bottoms out: at most the whole rest length
+        // (found by the `step` fuzzer: k = 7e-312 N/m put the car at −∞).
         let comp = |load: f64| match s.contact {
-            Contact::Suspension => load / s.suspension_stiffness,
+            Contact::Suspension => (load / s.suspension_stiffness).min(s.suspension_rest_length),
             Contact::Rigid => 0.0,
         };
         let h = |load: f64| s.suspension_rest_length - comp(load) + s.wheel_radius - s.mount_height;

@@ -553,7 +553,7 @@ impl Game {
             let line = format!(
                 "{} {} load {:>5.1} kN  grip {:>4.2}  slip {:>5.1}°{}",
                 names[i],
-                if wt.in_contact { "■" } else { "□" },
+                if wt.in_contact { "on " } else { "air" },
                 wt.load / 1000.0,
                 wt.grip_use,
                 wt.slip_angle.to_degrees(),
@@ -686,7 +686,7 @@ async fn main() {
     };
     // Rasterise every glyph the HUD uses up front: growing the font atlas mid-race (the first
     // "GO!") rebinds a deleted texture in WebGL.
-    let glyphs: Vec<char> = (' '..='~').chain(['■', '□', '°']).collect();
+    let glyphs: Vec<char> = (' '..='~').chain(['°']).collect();
     let font = get_default_font();
     for size in [20, 22, 24, 26, 30, 32, 48, 96] {
         font.populate_font_cache(&glyphs, size);

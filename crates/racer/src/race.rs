@@ -879,4 +879,45 @@ mod tests {
         race.reset_car(0);
         assert!(!race.recording.as_ref().unwrap().clean);
     }
+
+    /// Playable with digital keys: a driver that only presses keys (full lock or none, full
+    /// throttle or none), the way a person on a keyboard does, laps the circuit without a reset.
+    #[test]
+    fn a_keyboard_only_driver_can_lap() {
+        use crate::driver::{controls_from_keys, Keys};
+        let mut race = Race::new(0, Model::Default).unwrap();
+        let mut t = 0.0;
+        while race.cars[0].laps_done(&race.track) < 1 && t < 150.0 {
+            let car = &race.cars[0];
+            let b = car.vehicle.body();
+            let (_, _, fwd) = b.axes_ws();
+            let f = P2::new(fwd.x, fwd.z).normalize_or_zero();
+            let pos = P2::new(b.position_ws.x, b.position_ws.z);
+            let v = forward_speed(&car.vehicle);
+            let (c, _) = race.track.point_at(car.projection.s + 8.0 + 0.4 * v.abs());
+            let d = c.minus(pos);
+            let alpha = libm::atan2(d.dot(f.left()), d.dot(f));
+            let target =
+                0.8 * race.profile()[race.track.index_at(car.projection.s + 0.4 * v + 5.0)];
+            let keys = Keys {
+                accelerate: v < target,
+                brake: v > target + 3.0,
+                left: alpha > 0.04,
+                right: alpha < -0.04,
+                handbrake: false,
+            };
+            let controls = controls_from_keys(keys, v, car.vehicle.settings().max_steer);
+            race.tick(controls);
+            t += DT;
+        }
+        let car = &race.cars[0];
+        assert_eq!(
+            car.laps_done(&race.track),
+            1,
+            "stuck at {:.0} m",
+            car.progress
+        );
+        assert_eq!(car.resets, 0);
+        assert!(car.last_lap.unwrap() < 100.0, "lap {:?}", car.last_lap);
+    }
 }

@@ -33,6 +33,13 @@ check() {
   ' "$@"
 }
 
+echo "== bad arguments are refused before any window opens"
+if DISPLAY= "$bin" --frames nope 2>/dev/null; then
+  echo "FAIL: --frames nope was accepted"
+  exit 1
+fi
+DISPLAY= "$bin" --help | grep -q '^usage: racer'
+
 echo "== native autopilot run ($FRAMES frames)"
 xvfb-run -a -s "-screen 0 1280x720x24" \
   "$bin" --autopilot --frames "$FRAMES" --screenshot "$out/native.png" --report "$out/native.json" \

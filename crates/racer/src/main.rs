@@ -15,6 +15,16 @@ use render::v3;
 use wallwheel::{Controls, Model, SurfaceKind};
 
 fn window_conf() -> Conf {
+    // Arguments are checked here, before a window (and a display) is needed.
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Err(msg) = options() {
+        if std::env::args().any(|a| a == "--help" || a == "-h") {
+            println!("{msg}");
+            std::process::exit(0);
+        }
+        eprintln!("racer: {msg}\n{}", racer::options::USAGE);
+        std::process::exit(2);
+    }
     // Multisampling is costly under software GL: the fixed-frame test runs go without it.
     #[cfg(not(target_arch = "wasm32"))]
     let samples = if std::env::args().any(|a| a == "--frames") {
@@ -670,9 +680,12 @@ async fn main() {
     let opts = match options() {
         Ok(o) => o,
         Err(msg) => {
-            eprintln!("{msg}");
+            // Natively `window_conf` has already refused bad arguments, before any window.
             #[cfg(not(target_arch = "wasm32"))]
-            std::process::exit(2);
+            {
+                eprintln!("racer: {msg}");
+                std::process::exit(2);
+            }
             #[cfg(target_arch = "wasm32")]
             Options::default()
         }

@@ -683,10 +683,17 @@ mod tests {
         assert_eq!(car.best_lap, car.last_lap);
     }
 
-    /// Full throttle straight into the barrier: the car stops at it, never passes through.
+    /// Full throttle straight into the barrier: the car stops at it, never passes through,
+    /// whatever the wheel model.
     #[test]
     fn barrier_stops_a_car_driven_straight_at_it() {
-        let mut race = Race::new(0, Model::Default).unwrap();
+        for m in Model::ALL {
+            barrier_stops(m);
+        }
+    }
+
+    fn barrier_stops(model: Model) {
+        let mut race = Race::new(0, model).unwrap();
         let t0 = race.track.samples[0];
         // Aim 90° left of the track direction from the centre line at the start.
         let h = libm::atan2(t0.tangent.x, t0.tangent.z) + core::f64::consts::FRAC_PI_2;

@@ -98,6 +98,8 @@ pub struct Car {
     /// Times put back on the track.
     pub resets: u32,
     upside_down: f64,
+    /// Laps already counted (timed), so a lap is never counted twice.
+    laps_counted: u32,
     /// Progress (m) and race time (s) at the last watchdog check of a computer-driven car.
     watchdog: (f64, f64),
 }
@@ -218,6 +220,7 @@ impl Race {
                 hits: 0,
                 resets: 0,
                 upside_down: 0.0,
+                laps_counted: 0,
                 watchdog: (0.0, 0.0),
             });
         }
@@ -408,14 +411,15 @@ impl Race {
             let b = car.vehicle.body();
             let p = P2::new(b.position_ws.x, b.position_ws.z);
             let finite = b.position_ws.is_finite() && b.velocity_ws.is_finite();
-            let before = car.laps_done(track);
             if finite {
                 let pr = track.project(p, Some(car.projection.index));
                 car.progress += track.delta_s(car.projection.s, pr.s);
                 car.projection = pr;
             }
+            // A lap counts once: backing over the line and crossing it again gains nothing.
             let after = car.laps_done(track);
-            if after > before && car.finished.is_none() && t_race > 0.0 {
+            if after > car.laps_counted && car.finished.is_none() && t_race > 0.0 {
+                car.laps_counted = after;
                 let lap = t_race - car.lap_start;
                 car.last_lap = Some(lap);
                 car.best_lap = Some(car.best_lap.map_or(lap, |b: f64| b.min(lap)));
@@ -926,5 +930,68 @@ mod tests {
         );
         assert_eq!(car.resets, 0);
         assert!(car.last_lap.unwrap() < 100.0, "lap {:?}", car.last_lap);
+    }
+
+    /// Lap counting and timing: a lap counts when the line is crossed a full lap after the
+    /// last count, is timed from the previous crossing, and backing over the line and driving
+    /// across it again counts nothing.
+    #[test]
+    fn laps_count_once_and_are_timed() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        race.time = COUNTDOWN + 30.0;
+        let l = race.track.length;
+        let place = |race: &mut Race, s: f64, heading_offset: f64| {
+            let (p, t) = race.track.point_at(s);
+            let h = libm::atan2(t.x, t.z) + heading_offset;
+            race.cars[0]
+                .vehicle
+                .place(&race.track.ground, p.x, p.z, h, 0.0)
+                .unwrap();
+        };
+        // Nearly a lap done: 4 m before the line.
+        place(&mut race, -4.0, 0.0);
+        race.cars[0].projection = race.track.project(race.track.point_at(-4.0).0, None);
+        race.cars[0].progress = l - 4.0;
+        race.cars[0].lap_start = 5.0;
+        let go = Controls {
+            throttle: 1.0,
+            ..Default::default()
+        };
+        let mut k = 0;
+        while race.cars[0].laps_done(&race.track) < 1 && k < 1000 {
+            race.tick(go);
+            k += 1;
+        }
+        let car = &race.cars[0];
+        assert_eq!(car.laps_done(&race.track), 1);
+        let lap = car.last_lap.unwrap();
+        assert!((lap - (race.race_time() - 5.0)).abs() < 1e-9, "lap {lap}");
+        // Back over the line, then forward across it again: still one lap.
+        let back = Controls {
+            throttle: 1.0,
+            reverse: true,
+            ..Default::default()
+        };
+        let stop = Controls {
+            brake: 1.0,
+            ..Default::default()
+        };
+        for _ in 0..(2.0 / DT) as usize {
+            race.tick(stop);
+        }
+        for _ in 0..(5.0 / DT) as usize {
+            race.tick(back);
+        }
+        let p = race.cars[0].progress - l;
+        assert!(p < 0.0, "did not back over the line: {p:.1} m past it");
+        for _ in 0..(2.0 / DT) as usize {
+            race.tick(stop);
+        }
+        for _ in 0..(5.0 / DT) as usize {
+            race.tick(go);
+        }
+        let car = &race.cars[0];
+        assert!(car.progress > l + 5.0);
+        assert_eq!(car.last_lap, Some(lap), "the line was counted twice");
     }
 }

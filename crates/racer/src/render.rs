@@ -239,10 +239,11 @@ impl Scenery {
                 let (d, nd) = point(i, j + 1);
                 let cx = x0 + (i as f64 + 0.5) * step;
                 let cz = z0 + (j as f64 + 0.5) * step;
+                // Road and kerbs are drawn by the ribbon above; the coarse terrain under them
+                // stays grass so that its cells never poke out jagged at the road's edge.
                 let kind = g.sample(cx, cz).map(|s| s.surface.kind);
                 let rgb = match kind {
-                    Some(SurfaceKind::Asphalt) => ASPHALT,
-                    Some(SurfaceKind::Concrete) => [170, 170, 160],
+                    Some(SurfaceKind::Sand | SurfaceKind::Gravel) => [190, 170, 120],
                     _ if (i / 4 + j / 4) % 2 == 0 => GRASS,
                     _ => GRASS2,
                 };

@@ -86,6 +86,8 @@ struct Game {
     race: Race,
     accumulator: f64,
     paused: bool,
+    /// The `frames` run is over (browser): the last frame stays on screen.
+    frozen: bool,
     help: bool,
     /// The tuning overlay (T): drift parameter and grip, adjustable.
     tuning: bool,
@@ -116,6 +118,7 @@ impl Game {
             race,
             accumulator: 0.0,
             paused: false,
+            frozen: false,
             help,
             tuning,
             telemetry: forces,
@@ -257,7 +260,7 @@ impl Game {
 
     fn update(&mut self, frame_dt: f64) {
         self.real_time += frame_dt;
-        if self.paused {
+        if self.paused || self.frozen {
             return;
         }
         let controls = self.player_controls();
@@ -438,7 +441,8 @@ impl Game {
             20.0,
             LIGHTGRAY,
         );
-        self.minimap(w - 210.0, 10.0, 200.0);
+        let map = (h * 0.28).clamp(110.0, 200.0);
+        self.minimap(w - map - 10.0, 10.0, map);
         if self.telemetry {
             self.wheel_panel(10.0, 124.0);
         }
@@ -637,12 +641,13 @@ impl Game {
         let me = &r.cars[0];
         let p = me.vehicle.body().position_ws;
         format!(
-            "{{\"frames\":{},\"ticks\":{},\"sim_time\":{:.4},\"hash\":\"{:016x}\",\"player_progress\":{:.3},\"player_max_speed\":{:.3},\"player_laps\":{},\"player_position\":{},\"finite\":{},\"barrier_contacts\":{},\"car_contacts\":{},\"resets\":{},\"cars\":{},\"model\":\"{}\",\"autopilot\":{}}}",
+            "{{\"frames\":{},\"ticks\":{},\"sim_time\":{:.4},\"hash\":\"{:016x}\",\"player_progress\":{:.3},\"player_distance\":{:.3},\"player_max_speed\":{:.3},\"player_laps\":{},\"player_position\":{},\"finite\":{},\"barrier_contacts\":{},\"car_contacts\":{},\"resets\":{},\"cars\":{},\"model\":\"{}\",\"autopilot\":{}}}",
             self.frames,
             r.ticks,
             r.time,
             r.hash(),
             me.progress,
+            me.progress - self.start_progress,
             self.max_speed,
             me.laps_done(&r.track),
             r.position_of(0),
@@ -687,7 +692,10 @@ async fn main() {
                 std::process::exit(2);
             }
             #[cfg(target_arch = "wasm32")]
-            Options::default()
+            {
+                macroquad::logging::error!("racer: {}", msg);
+                Options::default()
+            }
         }
     };
     let mut game = match Game::new(opts) {
@@ -727,7 +735,7 @@ async fn main() {
                 break;
                 #[cfg(target_arch = "wasm32")]
                 {
-                    game.paused = true;
+                    game.frozen = true;
                 }
             }
         }

@@ -994,4 +994,42 @@ mod tests {
         assert!(car.progress > l + 5.0);
         assert_eq!(car.last_lap, Some(lap), "the line was counted twice");
     }
+
+    /// A car on its roof is put back on the track after 1.5 s: upright, on the centre line,
+    /// facing the racing direction; `reset_car` does the same at once (the R key).
+    #[test]
+    fn an_upside_down_car_is_reset_onto_the_track() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        race.time = COUNTDOWN;
+        let (p, _) = race.track.point_at(150.0);
+        race.cars[0]
+            .vehicle
+            .place(&race.track.ground, p.x + 3.0, p.z, 0.0, 0.0)
+            .unwrap();
+        let mut st = race.cars[0].vehicle.snapshot();
+        st.body.orientation = wallwheel::Quat::from_axis_angle(wallwheel::Vec3::Z, 3.0);
+        st.body.position_ws.y += 1.0;
+        race.cars[0].vehicle.restore(&st);
+        race.cars[0].projection = race.track.project(P2::new(p.x + 3.0, p.z), None);
+        for _ in 0..(1.0 / DT) as usize {
+            race.tick(Controls::default());
+        }
+        assert_eq!(race.cars[0].resets, 0, "reset too early");
+        for _ in 0..(1.5 / DT) as usize {
+            race.tick(Controls::default());
+        }
+        let car = &race.cars[0];
+        assert_eq!(car.resets, 1);
+        let (_, up, fwd) = car.vehicle.body().axes_ws();
+        assert!(up.y > 0.9, "not upright: {up:?}");
+        let (_, t) = race.track.point_at(car.projection.s);
+        assert!(
+            fwd.x * t.x + fwd.z * t.z > 0.9,
+            "not facing along the track"
+        );
+        assert!(car.projection.lateral.abs() < 1.0);
+        race.reset_car(0);
+        assert_eq!(race.cars[0].resets, 2);
+        race.reset_car(99); // an unknown car: nothing happens
+    }
 }

@@ -412,7 +412,11 @@ impl Race {
             let p = P2::new(b.position_ws.x, b.position_ws.z);
             let finite = b.position_ws.is_finite() && b.velocity_ws.is_finite();
             if finite {
-                let pr = track.project(p, Some(car.projection.index));
+                let mut pr = track.project(p, Some(car.projection.index));
+                if pr.lateral.abs() > 2.0 * track.barrier_offset + 30.0 {
+                    // Far from where the car was: it was moved; search the whole track.
+                    pr = track.project(p, None);
+                }
                 car.progress += track.delta_s(car.projection.s, pr.s);
                 car.projection = pr;
             }

@@ -383,6 +383,21 @@ impl Game {
             Some(race.race_time() - me.lap_start)
         };
         draw_text(format!("time {}", t(now)), 22.0, 66.0, 24.0, WHITE);
+        // Where the paper's effects are on this circuit.
+        let here = racer::track::SECTIONS
+            .iter()
+            .find(|sec| sec.weight(me.projection.s) > 0.0)
+            .map(|sec| sec.name);
+        if let Some(name) = here {
+            let d = measure_text(name, None, 28, 1.0);
+            draw_text(
+                name,
+                (w - d.width) * 0.5,
+                40.0,
+                28.0,
+                Color::from_rgba(255, 230, 120, 255),
+            );
+        }
         draw_text(
             format!("last {}   best {}", t(me.last_lap), t(me.best_lap)),
             22.0,

@@ -192,7 +192,7 @@ fn unwritable_output_exits_1() {
 /// `cargo run -p wallwheel-cli -- hash scenes/golden.toml` and say why in the commit message.
 #[test]
 fn golden_hash_of_a_long_scenario() {
-    const GOLDEN: &str = "2fafe2ddc0649ed5";
+    const GOLDEN: &str = "ec5aaa22a8e270f0";
     let scene = root().join("scenes/golden.toml");
     let out = run(&["hash", scene.to_str().unwrap()]);
     assert!(out.status.success());

@@ -274,6 +274,8 @@ const MAX_TRAVEL: f64 = 0.5;
 const MAX_SUBSTEPS: u32 = 64;
 /// At most this many ground samples along a wheel's path in one step (sweep).
 const MAX_SWEEP_SAMPLES: f64 = 32.0;
+/// A rigid wheel this close to the ground (m) counts as touching it.
+const RIGID_TOUCH: f64 = 0.005;
 /// A chassis corner moving farther than this in one step also looks at the terrain where it
 /// will be (m).
 const LOOKAHEAD: f64 = 0.1;
@@ -513,9 +515,14 @@ impl Vehicle {
         steer: &[f64; 4],
         dt: f64,
     ) {
+        // The car's speed for eq. 8 and the engine is its speed at the start of the step:
+        // read after gravity, a car at rest would seem to move at g·dt (0.16 m/s at 60 Hz) and
+        // the rest hold would not fully stiffen the wall (a parked car with mu_max = 0.8 crept
+        // 1 mm/s on 15°).
+        let v0 = self.state.body.velocity_ws;
         self.external_forces(dt);
         let contacts = self.query_wheels(ground, steer, dt);
-        let mut wheels = self.wheel_rows(&contacts, c, steer, dt);
+        let mut wheels = self.wheel_rows(&contacts, c, steer, v0, dt);
         let mut corners = self.corner_rows(ground, dt);
         match self.model {
             Model::Paper => self.solve_paper(&mut wheels, &mut corners, dt),
@@ -672,14 +679,15 @@ impl Vehicle {
         contacts: &[Option<WheelContact>; 4],
         c: &Controls,
         steer: &[f64; 4],
+        v0: Vec3,
         dt: f64,
     ) -> [Option<WheelRows>; 4] {
         let s = &self.settings;
         let b = &self.state.body;
         let inv_i = b.inv_inertia_ws();
         let (_, up, fwd) = b.axes_ws();
-        let speed = b.velocity_ws.length();
-        let v_fwd = b.velocity_ws.dot(fwd);
+        let speed = v0.length();
+        let v_fwd = v0.dot(fwd);
         let engine = engine_force(s, c, v_fwd);
         let brake_per_wheel = c.brake * s.brake_force * 0.25 * dt;
         let handbrake = if c.handbrake {
@@ -922,6 +930,16 @@ impl Vehicle {
         dt: f64,
     ) {
         let soft = contact_softness(dt);
+        // The ground rows are not part of eq. 5–8: warm-start them like the default solve, so
+        // four rigid wheels (a statically indeterminate support) keep a steady load split
+        // instead of jumping between diagonal pairs.
+        if self.settings.warm_start {
+            for (w, st) in wheels.iter_mut().zip(&self.state.wheels) {
+                let Some(w) = w else { continue };
+                w.acc[0] = st.impulse[0];
+                w.normal.apply(&mut self.state.body, w.acc[0]);
+            }
+        }
         for _ in 0..self.settings.solver_iterations {
             self.solve_corners(corners, &soft, dt);
             for w in wheels.iter_mut().flatten() {
@@ -964,8 +982,8 @@ impl Vehicle {
         for _ in 0..self.settings.solver_iterations {
             self.solve_corners(corners, &soft, dt);
         }
-        for st in self.state.wheels.iter_mut() {
-            st.impulse = [0.0; 3];
+        for (w, st) in wheels.iter().zip(self.state.wheels.iter_mut()) {
+            st.impulse = [w.map_or(0.0, |w| w.acc[0]), 0.0, 0.0];
         }
     }
 
@@ -1028,7 +1046,14 @@ impl Vehicle {
             } else {
                 0.0
             };
-            t.in_contact = w.acc[0] > 0.0;
+            // A sprung (massless) wheel touches while the ground pushes on it: at zero load
+            // its tyre would hop. A rigid wheel touches when it is within 5 mm of the ground,
+            // loaded or not: four rigid wheels are a statically indeterminate support, and one
+            // can touch and carry nothing while the others hold the car.
+            t.in_contact = match s.contact {
+                Contact::Suspension => w.acc[0] > 0.0,
+                Contact::Rigid => k.length - s.suspension_rest_length <= RIGID_TOUCH,
+            };
             t.contact_point_ws = k.point_ws;
             t.normal_ws = k.normal_ws;
             t.normal_impulse = w.acc[0];

@@ -318,3 +318,34 @@ fn fuzz_near_zero_mass_and_sizes_are_rejected() {
         assert_eq!(Vehicle::new(s, Model::Default).unwrap_err().field, field);
     }
 }
+
+/// Regression (found by the paper-reproduction experiments): with `mu_max` = 0.8 a parked car
+/// crept 1.0 mm/s on 15° at 60 Hz, because the rest hold read the car's speed after gravity had
+/// been added (g·dt = 0.16 m/s for a car at rest). It must hold at any `mu_max`.
+#[test]
+fn parked_with_a_soft_wall_does_not_creep() {
+    let ground = Plane::new(15f64.to_radians(), Surface::ASPHALT);
+    for mu_max in [0.3, 0.8, 1.0] {
+        for dt in [1.0 / 60.0, 1.0 / 120.0] {
+            let s = VehicleSettings {
+                mu_max,
+                ..VehicleSettings::bmw320i()
+            };
+            let mut v = Vehicle::new(s, Model::Default).unwrap();
+            v.place(&ground, 0.0, 0.0, 0.0, 0.0).unwrap();
+            let c = Controls {
+                brake: 1.0,
+                ..Default::default()
+            };
+            for _ in 0..(3.0 / dt) as usize {
+                v.step(&ground, &c, dt).unwrap();
+            }
+            let p0 = v.body().position_ws;
+            for _ in 0..(20.0 / dt) as usize {
+                v.step(&ground, &c, dt).unwrap();
+            }
+            let creep = (v.body().position_ws - p0).length() / 20.0;
+            assert!(creep < 1e-4, "mu_max {mu_max} dt {dt}: {creep} m/s");
+        }
+    }
+}

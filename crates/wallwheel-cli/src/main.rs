@@ -3,15 +3,18 @@
 //! ```text
 //! wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]
 //! wallwheel hash SCENARIO.toml
+//! wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]
 //! ```
 //! Bad input exits with code 2 and one line on stderr; an output that cannot be written, 1.
+
+mod repro;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use wallwheel::scenario::{csv_header, RunSummary, Sample, Scenario};
 
-const USAGE: &str = "usage: wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]\n       wallwheel hash SCENARIO.toml";
+const USAGE: &str = "usage: wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]\n       wallwheel hash SCENARIO.toml\n       wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]";
 
 enum Failure {
     /// Bad input: exit 2.
@@ -68,6 +71,13 @@ fn run(args: &[String]) -> Result<(), Failure> {
             println!("{:016x}", r.hash);
             Ok(())
         }
+        Some("repro") => repro::main(&args[1..]).map_err(|(m, code)| {
+            if code == 2 {
+                Failure::Input(m)
+            } else {
+                Failure::Output(m)
+            }
+        }),
         Some("-h" | "--help" | "help") => {
             println!("{USAGE}");
             Ok(())

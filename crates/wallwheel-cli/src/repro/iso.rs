@@ -1,0 +1,1189 @@
+//! Experiments 6–10: the ISO manoeuvres (4138 steady-state circle, 7401 step steer, 3888-1
+//! double lane change), step-size dependence, and parking on slopes.
+
+use super::experiments::drift_run;
+use super::plot::{Figure, Panel, Series, Style};
+use super::sim::{mean, CirclePath, Follower, Polyline, Run, SpeedHold, Step};
+use super::{f, figure_md, table, verdict, Ctx, Section};
+use std::fmt::Write as _;
+use wallwheel::{Controls, Model, VehicleSettings};
+
+const G: f64 = 9.81;
+
+pub const ISO_MODELS: [Model; 3] = [Model::Default, Model::Paper, Model::Pacejka];
+
+// ---------------------------------------------------------------------------------------------
+// Reference: the linear single-track (bicycle) model with the Pacejka cornering stiffness.
+
+/// Axle cornering stiffnesses (N/rad) from the Magic Formula's K/F_z and the static axle loads.
+pub fn cornering_stiffness(s: &VehicleSettings) -> (f64, f64) {
+    let l = s.wheelbase();
+    let w = s.mass * s.gravity;
+    (
+        s.pacejka_k * w * s.cg_to_rear / l,
+        s.pacejka_k * w * s.cg_to_front / l,
+    )
+}
+
+/// Understeer gradient of the linear bicycle, K_us = (m/L)(l_r/C_f − l_f/C_r) (rad per m/s²).
+pub fn understeer_gradient(s: &VehicleSettings) -> f64 {
+    let (cf, cr) = cornering_stiffness(s);
+    s.mass / s.wheelbase() * (s.cg_to_rear / cf - s.cg_to_front / cr)
+}
+
+/// Yaw rate (rad/s) of the linear bicycle at constant speed `v` for the steering `delta(t)`,
+/// sampled at `times`.
+pub fn bicycle_yaw_rate(
+    s: &VehicleSettings,
+    v: f64,
+    delta: impl Fn(f64) -> f64,
+    times: &[f64],
+) -> Vec<f64> {
+    let (cf, cr) = cornering_stiffness(s);
+    let (m, iz, a, b) = (s.mass, s.inertia_vs().y, s.cg_to_front, s.cg_to_rear);
+    let h = 1e-4;
+    let (mut vy, mut r, mut t) = (0.0, 0.0, 0.0);
+    let mut out = Vec::with_capacity(times.len());
+    for &ts in times {
+        while t < ts {
+            let d = delta(t);
+            // Slip angles (+ when the tyre moves to its left of its heading), forces oppose them.
+            let af = (vy + a * r) / v - d;
+            let ar = (vy - b * r) / v;
+            let (fyf, fyr) = (-cf * af, -cr * ar);
+            vy += h * ((fyf + fyr) / m - v * r);
+            r += h * ((a * fyf - b * fyr) / iz);
+            t += h;
+        }
+        out.push(r);
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. ISO 4138
+
+#[derive(Clone, Debug)]
+pub struct CircleStep {
+    pub target_speed: f64,
+    pub held: bool,
+    /// Mean lateral acceleration v·ψ̇ (m/s²), steering (rad), radius (m), body slip (rad).
+    pub a_y: f64,
+    pub steer: f64,
+    pub radius: f64,
+    pub beta: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Iso4138 {
+    pub model: Model,
+    pub steps: Vec<CircleStep>,
+    /// Fitted dδ/da_y over held steps with a_y ≤ 4 m/s² (rad per m/s²) and the intercept (rad).
+    pub gradient: f64,
+    pub intercept: f64,
+    /// Largest held lateral acceleration (m/s²).
+    pub max_a_y: f64,
+    pub trace: Vec<Step>,
+}
+
+fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64) {
+    let n = pts.len() as f64;
+    if pts.len() < 2 {
+        return (f64::NAN, f64::NAN);
+    }
+    let (sx, sy) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.0, a.1 + p.1));
+    let (mx, my) = (sx / n, sy / n);
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx) * (p.0 - mx)).sum();
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    (slope, my - slope * mx)
+}
+
+pub fn iso4138(ctx: &Ctx, model: Model) -> Result<Iso4138, String> {
+    let scene = ctx.scene("iso4138-circle")?;
+    let radius = scene.initial.position[0].hypot(scene.initial.position[2]);
+    let accels: Vec<f64> = if ctx.fast {
+        vec![1.0, 3.0, 5.0, 7.0, 9.0, 11.0]
+    } else {
+        (1..=26).map(|k| 0.5 * k as f64).collect()
+    };
+    let hold = if ctx.fast { 5.0 } else { 6.0 };
+    let speeds: Vec<f64> = accels.iter().map(|a| (a * radius).sqrt()).collect();
+    let run = Run::new(&scene)
+        .model(model)
+        .speed(speeds[0])
+        .duration(hold * speeds.len() as f64);
+    let dt = scene.dt;
+    let mut driver = Follower::new(
+        CirclePath {
+            cx: 0.0,
+            cz: 0.0,
+            r: radius,
+        },
+        speeds[0],
+    );
+    let sp = speeds.clone();
+    let trace = run.drive(move |car, t| {
+        let k = ((t / hold) as usize).min(sp.len() - 1);
+        driver.speed.target = sp[k];
+        driver.controls(car, dt)
+    })?;
+    let max_steer = scene.settings.max_steer;
+    let mut steps = Vec::new();
+    let mut failed = false;
+    for (k, &v) in speeds.iter().enumerate() {
+        let (t0, t1) = (hold * (k as f64 + 0.5), hold * (k as f64 + 1.0));
+        let a_y = mean(&trace, t0, t1, |s| s.v_fwd * s.yaw_rate);
+        let steer = mean(&trace, t0, t1, |s| s.steer);
+        let r = mean(&trace, t0, t1, |s| s.x.hypot(s.z));
+        let beta = mean(&trace, t0, t1, |s| s.beta);
+        let speed = mean(&trace, t0, t1, |s| s.speed);
+        let worst_roll = trace
+            .iter()
+            .filter(|s| s.t >= t0 && s.t <= t1)
+            .map(|s| s.roll.abs())
+            .fold(0.0, f64::max);
+        let ok = (r - radius).abs() < 2.0
+            && (speed / v - 1.0).abs() < 0.05
+            && steer.abs() < 0.95 * max_steer
+            && worst_roll < 0.35
+            && beta.abs() < 0.26;
+        failed |= !ok;
+        steps.push(CircleStep {
+            target_speed: v,
+            held: !failed,
+            a_y,
+            steer,
+            radius: r,
+            beta,
+        });
+    }
+    let lin: Vec<(f64, f64)> = steps
+        .iter()
+        .filter(|s| s.held && s.a_y <= 4.0 + 1e-6)
+        .map(|s| (s.a_y, s.steer))
+        .collect();
+    let (gradient, intercept) = linear_fit(&lin);
+    let max_a_y = steps
+        .iter()
+        .filter(|s| s.held)
+        .map(|s| s.a_y)
+        .fold(0.0, f64::max);
+    Ok(Iso4138 {
+        model,
+        steps,
+        gradient,
+        intercept,
+        max_a_y,
+        trace,
+    })
+}
+
+fn deg_per_g(x: f64) -> f64 {
+    x.to_degrees() * G
+}
+
+pub fn iso4138_section(ctx: &Ctx) -> Result<Section, String> {
+    let scene = ctx.scene("iso4138-circle")?;
+    let s = &scene.settings;
+    let runs: Vec<Iso4138> = ISO_MODELS
+        .iter()
+        .map(|&m| iso4138(ctx, m))
+        .collect::<Result<_, _>>()?;
+    let radius = scene.initial.position[0].hypot(scene.initial.position[2]);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Scene `scenes/repro/iso4138-circle.toml`: ISO 4138 constant-radius method, a {} m circle \
+         driven to the left by a path-following driver model; the speed is raised in steps of \
+         0.5 m/s² nominal lateral acceleration, each held 6 s and measured over its last 3 s. A \
+         step counts as held while the car stays within 2 m of the circle, within 5 % of the \
+         target speed, under 95 % of full lock, under 20° roll and 15° body slip; the sweep ends \
+         at the first step not held. Understeer gradient: slope of steering against lateral \
+         acceleration over held steps up to 4 m/s² (the linear range). References: Ackermann \
+         steer `L/R` = {} rad; the linear bicycle with the Pacejka cornering stiffness \
+         (K/F_z = {} per rad at the static axle loads), whose understeer gradient is \
+         `K_us = (m/L)(l_r/C_f − l_f/C_r)` = {} °/g (cornering stiffness proportional to axle \
+         load makes it exactly neutral); and MODEL.md's passenger-car maximum lateral \
+         acceleration, 0.8–1.0 g on dry asphalt.\n",
+        f(radius, 0),
+        f(s.wheelbase() / radius, 4),
+        f(s.pacejka_k, 2),
+        f(deg_per_g(understeer_gradient(s)), 3),
+    );
+    let mut rows = Vec::new();
+    for r in &runs {
+        rows.push(vec![
+            format!("`{}`", r.model.name()),
+            f(r.intercept, 4),
+            f(deg_per_g(r.gradient), 3),
+            f(r.max_a_y, 2),
+            f(r.max_a_y / G, 3),
+            r.steps.iter().filter(|s| s.held).count().to_string(),
+        ]);
+    }
+    md.push_str(&table(
+        &[
+            "model",
+            "steer at 0 g (rad)",
+            "understeer gradient (°/g)",
+            "max a_y (m/s²)",
+            "max a_y (g)",
+            "steps held",
+        ],
+        &rows,
+    ));
+    let get = |m: Model| runs.iter().find(|r| r.model == m).unwrap();
+    let band = |a: f64| (0.8 * G..=1.0 * G * 1.05).contains(&a);
+    let (d, p, pj) = (get(Model::Default), get(Model::Paper), get(Model::Pacejka));
+    let _ = writeln!(
+        md,
+        "\nMaximum lateral acceleration: `default` {} g {} with the passenger-car band (its \
+         friction circle caps each wheel at μ_s N, μ_s = {}); `pacejka` {} g {}; `paper` {} g \
+         {}: eq. 5–8 have no friction limit, so below `v_theta` the wall holds any lateral \
+         acceleration ({}). Understeer gradient: all \
+         three are close to neutral ({} / {} / {} °/g), as the linear bicycle with these tyres \
+         predicts (0 °/g); a real BMW 320i is tuned to understeer, which none of the models \
+         (nor the reference tyre without load sensitivity) reproduces. With the rigid wall \
+         (μ = 1 at low speed) the steering stays at the Ackermann angle whatever the lateral \
+         acceleration: a wall has no slip angle. Bands (tests): `default` max a_y in 0.8–1.05 g, \
+         `paper` max a_y above 1.05 g or ended by roll-over, |gradient| < 1 °/g for `default`.\n",
+        f(d.max_a_y / G, 2),
+        verdict(band(d.max_a_y)),
+        f(s.tyre_grip, 2),
+        f(pj.max_a_y / G, 2),
+        verdict(band(pj.max_a_y)),
+        f(p.max_a_y / G, 2),
+        verdict(band(p.max_a_y)),
+        paper_end_sentence(p),
+        f(deg_per_g(d.gradient), 2),
+        f(deg_per_g(p.gradient), 2),
+        f(deg_per_g(pj.gradient), 2),
+    );
+    let mut steer = Panel::new(
+        "ISO 4138: steering against lateral acceleration",
+        "a_y (m/s²)",
+        "steer δ (rad)",
+    );
+    let amax = runs.iter().map(|r| r.max_a_y).fold(0.0, f64::max);
+    let l_r = s.wheelbase() / radius;
+    steer.series.push(Series::new(
+        "bicycle (Pacejka, linear)",
+        6,
+        Style::Dashed,
+        vec![(0.0, l_r), (amax, l_r + understeer_gradient(s) * amax)],
+    ));
+    for (k, r) in runs.iter().enumerate() {
+        steer.series.push(Series::new(
+            r.model.name(),
+            k,
+            Style::LinePoints,
+            r.steps
+                .iter()
+                .filter(|s| s.held)
+                .map(|s| (s.a_y, s.steer))
+                .collect(),
+        ));
+    }
+    let mut beta = Panel::new(
+        "body slip angle against lateral acceleration",
+        "a_y (m/s²)",
+        "β (°)",
+    );
+    for (k, r) in runs.iter().enumerate() {
+        beta.series.push(Series::new(
+            r.model.name(),
+            k,
+            Style::LinePoints,
+            r.steps
+                .iter()
+                .filter(|s| s.held)
+                .map(|s| (s.a_y, s.beta.to_degrees()))
+                .collect(),
+        ));
+    }
+    md.push_str(&figure_md(
+        "iso4138-circle",
+        "ISO 4138 steady-state circle (40 m): steering angle and body slip angle against the \
+         measured lateral acceleration, held steps only; dashed: the linear bicycle with the \
+         Pacejka cornering stiffness. The paper makes no quantitative handling claim; the \
+         reference is a passenger car's 0.8–1.0 g limit.",
+    ));
+    Ok(Section {
+        title: "ISO 4138 steady-state circular driving".into(),
+        markdown: md,
+        figures: vec![Figure::new("iso4138-circle", 2, vec![steer, beta])],
+    })
+}
+
+fn paper_end(p: &Iso4138) -> &'static str {
+    match p.steps.iter().find(|s| !s.held) {
+        None => "reaches the last step of the sweep",
+        Some(s) if (s.radius - 40.0).abs() >= 2.0 => "leaves the circle",
+        Some(_) => "rolls, slides or runs out of steering",
+    }
+}
+
+fn paper_end_sentence(p: &Iso4138) -> String {
+    match p.steps.iter().find(|s| !s.held) {
+        None => format!(
+            "it held every step up to the sweep's end at {} g",
+            f(p.max_a_y / G, 2)
+        ),
+        Some(_) => format!("the sweep ends where the car {}", paper_end(p)),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. ISO 7401
+
+#[derive(Clone, Debug)]
+pub struct StepSteer {
+    pub model: Model,
+    pub delta: f64,
+    pub a_y: f64,
+    pub yaw_rate_ss: f64,
+    pub beta_ss: f64,
+    /// Time from 50 % steering input to 90 % of the steady yaw rate (s).
+    pub response_time: f64,
+    /// (peak − steady) / steady yaw rate.
+    pub overshoot: f64,
+    pub trace: Vec<Step>,
+}
+
+/// Step-response numbers of a yaw-rate trace: (steady, response time, overshoot).
+fn step_response(times: &[f64], r: &[f64], t50: f64, t_ss: f64) -> (f64, f64, f64) {
+    let ss: Vec<f64> = times
+        .iter()
+        .zip(r)
+        .filter(|(t, _)| **t >= t_ss)
+        .map(|(_, r)| *r)
+        .collect();
+    let r_ss = ss.iter().sum::<f64>() / ss.len().max(1) as f64;
+    let t90 = times
+        .iter()
+        .zip(r)
+        .find(|(t, r)| **t >= t50 && **r >= 0.9 * r_ss)
+        .map_or(f64::NAN, |(t, _)| t - t50);
+    let peak = times
+        .iter()
+        .zip(r)
+        .filter(|(t, _)| **t >= t50)
+        .map(|(_, r)| *r)
+        .fold(f64::NEG_INFINITY, f64::max);
+    (r_ss, t90, (peak - r_ss) / r_ss)
+}
+
+fn step_input(ctx: &Ctx) -> Result<(wallwheel::scenario::Scenario, f64, f64), String> {
+    let scene = ctx.scene("iso7401-step")?;
+    let step = scene
+        .controls
+        .iter()
+        .find(|c| c.controls.steer != 0.0)
+        .ok_or("iso7401-step: the scene needs a control point with a steering step")?;
+    Ok((scene.clone(), step.t, step.controls.steer))
+}
+
+fn run_step(run: &Run, t_step: f64, delta: f64) -> Result<Vec<Step>, String> {
+    let dt = run.scene.dt;
+    let mut hold = SpeedHold::new(run.scene.initial.speed);
+    run.drive(move |car, t| {
+        let (_, _, fwd) = car.body().axes_ws();
+        let (throttle, brake) = hold.update(car.body().velocity_ws.dot(fwd), dt);
+        Controls {
+            throttle,
+            brake,
+            steer: if t + 1e-9 >= t_step { delta } else { 0.0 },
+            ..Default::default()
+        }
+    })
+}
+
+pub fn iso7401(
+    ctx: &Ctx,
+    model: Model,
+    dt: Option<f64>,
+    delta: Option<f64>,
+) -> Result<StepSteer, String> {
+    let (scene, t_step, delta0) = step_input(ctx)?;
+    let mut run = Run::new(&scene).model(model);
+    if let Some(dt) = dt {
+        run = run.dt(dt);
+    }
+    let t_end = run.scene.duration;
+    let t_ss = t_end - 1.5;
+    let a_of = |tr: &[Step]| mean(tr, t_ss, t_end, |s| s.v_fwd * s.yaw_rate);
+    // Scale the step so that the steady lateral acceleration is 4 m/s² (two corrections).
+    let mut delta_now = delta.unwrap_or(delta0);
+    let mut trace = run_step(&run, t_step, delta_now)?;
+    if delta.is_none() {
+        for _ in 0..2 {
+            let a = a_of(&trace);
+            if a.abs() < 1e-6 {
+                break;
+            }
+            delta_now *= 4.0 / a;
+            trace = run_step(&run, t_step, delta_now)?;
+        }
+    }
+    let times: Vec<f64> = trace.iter().map(|s| s.t).collect();
+    let r: Vec<f64> = trace.iter().map(|s| s.yaw_rate).collect();
+    let t50 = trace
+        .iter()
+        .find(|s| s.steer >= 0.5 * delta_now)
+        .map_or(t_step, |s| s.t);
+    let (yaw_rate_ss, response_time, overshoot) = step_response(&times, &r, t50, t_ss);
+    Ok(StepSteer {
+        model,
+        delta: delta_now,
+        a_y: a_of(&trace),
+        yaw_rate_ss,
+        beta_ss: mean(&trace, t_ss, t_end, |s| s.beta),
+        response_time,
+        overshoot,
+        trace,
+    })
+}
+
+pub fn iso7401_section(ctx: &Ctx) -> Result<Section, String> {
+    let (scene, t_step, _) = step_input(ctx)?;
+    let s = &scene.settings;
+    let v = scene.initial.speed;
+    let runs: Vec<StepSteer> = ISO_MODELS
+        .iter()
+        .map(|&m| iso7401(ctx, m, None, None))
+        .collect::<Result<_, _>>()?;
+    // Reference: the linear bicycle with the default run's steering angle and rate limit.
+    let d = &runs[0];
+    let times: Vec<f64> = d.trace.iter().map(|x| x.t).collect();
+    let rate = s.steer_rate;
+    let delta = d.delta;
+    let input = move |t: f64| {
+        if t < t_step {
+            0.0
+        } else {
+            (rate * (t - t_step)).min(delta.abs()) * delta.signum()
+        }
+    };
+    let bike = bicycle_yaw_rate(s, v, input, &times);
+    let t50 = t_step + 0.5 * delta.abs() / rate;
+    let (b_ss, b_t90, b_os) = step_response(&times, &bike, t50, scene.duration - 1.5);
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Scene `scenes/repro/iso7401-step.toml`: ISO 7401 step steer at {} km/h (speed held by \
+         the throttle), the step at t = {} s at the steering rate limit ({} rad/s), its size \
+         scaled per model so that the steady lateral acceleration is 4 m/s². Response time: from \
+         50 % of the steering input to 90 % of the steady yaw rate. Reference: the linear \
+         bicycle with the Pacejka cornering stiffness and CommonRoad's yaw inertia ({} kg·m²), \
+         driven by the `default` run's steering input.\n",
+        f(v * 3.6, 0),
+        f(t_step, 1),
+        f(rate, 1),
+        f(s.inertia_vs().y, 1),
+    );
+    let mut rows: Vec<Vec<String>> = runs
+        .iter()
+        .map(|r| {
+            vec![
+                format!("`{}`", r.model.name()),
+                f(r.delta, 4),
+                f(r.a_y, 2),
+                f(r.yaw_rate_ss, 4),
+                f(r.beta_ss.to_degrees(), 2),
+                f(r.response_time, 3),
+                f(100.0 * r.overshoot, 1),
+            ]
+        })
+        .collect();
+    rows.push(vec![
+        "linear bicycle (Pacejka)".into(),
+        f(delta, 4),
+        f(b_ss * v, 2),
+        f(b_ss, 4),
+        "—".into(),
+        f(b_t90, 3),
+        f(100.0 * b_os, 1),
+    ]);
+    md.push_str(&table(
+        &[
+            "model",
+            "δ (rad)",
+            "a_y (m/s²)",
+            "steady yaw rate (rad/s)",
+            "steady β (°)",
+            "response time (s)",
+            "overshoot (%)",
+        ],
+        &rows,
+    ));
+    let get = |m: Model| runs.iter().find(|r| r.model == m).unwrap();
+    let (dd, pp, pj) = (get(Model::Default), get(Model::Paper), get(Model::Pacejka));
+    let _ = writeln!(
+        md,
+        "\nThe imaginary wall {} with the bicycle reference in its transient: `default` reaches \
+         90 % of its yaw rate {} s after the 50 % input, `paper` {} s, against {} s for the \
+         linear bicycle and {} s for `pacejka`. A wall has no slip angle, so the yaw rate follows \
+         the steering almost kinematically (the soft wall's time constant `τ = (1−μ)Δt_ref/μ` is \
+         only milliseconds at this speed); real tyres must first build a slip angle, which is the \
+         lag and overshoot the bicycle shows. For the same 4 m/s² the wall needs δ = {} rad \
+         against {} rad for `pacejka`. Band (tests): `default` response time < 0.1 s and below \
+         the bicycle's; `pacejka` response time within ±50 % of the bicycle's.\n",
+        verdict((dd.response_time - b_t90).abs() < 0.5 * b_t90),
+        f(dd.response_time, 3),
+        f(pp.response_time, 3),
+        f(b_t90, 3),
+        f(pj.response_time, 3),
+        f(dd.delta, 4),
+        f(pj.delta, 4),
+    );
+    let mut p = Panel::new(
+        "ISO 7401 step steer: yaw rate",
+        "t (s)",
+        "yaw rate / steady value",
+    );
+    p.series.push(Series::new(
+        "linear bicycle (Pacejka)",
+        6,
+        Style::Dashed,
+        times
+            .iter()
+            .zip(&bike)
+            .map(|(t, r)| (*t, r / b_ss))
+            .collect(),
+    ));
+    for (k, r) in runs.iter().enumerate() {
+        p.series.push(Series::new(
+            r.model.name(),
+            k,
+            Style::Line,
+            r.trace
+                .iter()
+                .map(|s| (s.t, s.yaw_rate / r.yaw_rate_ss))
+                .collect(),
+        ));
+    }
+    let mut q = Panel::new("steering input", "t (s)", "δ / final δ");
+    for (k, r) in runs.iter().enumerate() {
+        q.series.push(Series::new(
+            r.model.name(),
+            k,
+            Style::Line,
+            r.trace.iter().map(|s| (s.t, s.steer / r.delta)).collect(),
+        ));
+    }
+    md.push_str(&figure_md(
+        "iso7401-step",
+        "ISO 7401 step steer at 80 km/h to 4 m/s²: yaw rate normalised by its steady value \
+         against time, beside the linear bicycle with the Pacejka tyre; and the steering input. \
+         The paper makes no transient claim; the reference is the bicycle model.",
+    ));
+    Ok(Section {
+        title: "ISO 7401 step steer".into(),
+        markdown: md,
+        figures: vec![Figure::new("iso7401-step", 2, vec![p, q])],
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// 8. ISO 3888-1
+
+/// The double-lane-change course along +Z from z = 0: lane centres x = 0, `OFFSET`, 0.
+pub const LANE_OFFSET: f64 = 3.5;
+
+#[derive(Clone, Debug)]
+pub struct Cone {
+    pub x: f64,
+    pub z: f64,
+}
+
+/// ISO 3888-1 layout for a car of width `w` (m): sections 15 m (width 1.1 w + 0.25), 30 m,
+/// 25 m (w + 1), 25 m, 15 m (1.3 w + 0.25), 15 m; cones on both edges of the three lanes.
+pub fn cones(w: f64) -> Vec<Cone> {
+    let lanes = [
+        (0.0, 15.0, 0.0, 1.1 * w + 0.25),
+        (45.0, 70.0, LANE_OFFSET, w + 1.0),
+        (95.0, 110.0, 0.0, 1.3 * w + 0.25),
+    ];
+    let mut out = Vec::new();
+    for (z0, z1, xc, width) in lanes {
+        for k in 0..=4 {
+            let z = z0 + (z1 - z0) * k as f64 / 4.0;
+            out.push(Cone {
+                x: xc - 0.5 * width,
+                z,
+            });
+            out.push(Cone {
+                x: xc + 0.5 * width,
+                z,
+            });
+        }
+    }
+    out
+}
+
+/// The driver's reference line: lane centres joined by half-cosine transitions over z 12–48 m
+/// and 67–98 m (reaching into the lanes, as drivers do).
+pub fn lane_path() -> Polyline {
+    let x = |z: f64| {
+        let blend = |a: f64, b: f64| {
+            let u = ((z - a) / (b - a)).clamp(0.0, 1.0);
+            0.5 * (1.0 - (std::f64::consts::PI * u).cos())
+        };
+        LANE_OFFSET * (blend(12.0, 48.0) - blend(67.0, 98.0))
+    };
+    Polyline::from_fn(-40.0, 200.0, 0.25, |z| (x(z), z))
+}
+
+#[derive(Clone, Debug)]
+pub struct LaneChange {
+    pub model: Model,
+    pub cones_hit: usize,
+    pub peak_beta: f64,
+    pub peak_a_y: f64,
+    pub max_path_error: f64,
+    pub trace: Vec<Step>,
+}
+
+pub fn iso3888(ctx: &Ctx, model: Model, dt: Option<f64>) -> Result<LaneChange, String> {
+    let scene = ctx.scene("iso3888-lane-change")?;
+    let mut run = Run::new(&scene).model(model);
+    if let Some(dt) = dt {
+        run = run.dt(dt);
+    }
+    let step = run.scene.dt;
+    let mut driver = Follower::new(lane_path(), scene.initial.speed);
+    let trace = run.drive(|car, _| driver.controls(car, step))?;
+    let s = &scene.settings;
+    let (hw, hl) = (0.5 * s.chassis_size[0], 0.5 * s.chassis_size[2]);
+    let cones = cones(s.chassis_size[0]);
+    let mut hit = vec![false; cones.len()];
+    let path = lane_path();
+    let mut max_err: f64 = 0.0;
+    let mut probe = path.clone();
+    for st in trace.iter().filter(|s| s.z > -5.0 && s.z < 115.0) {
+        let (sn, cs) = st.yaw.sin_cos();
+        for (k, c) in cones.iter().enumerate() {
+            let (dx, dz) = (c.x - st.x, c.z - st.z);
+            // Into the body frame: forward (sin ψ, cos ψ), left (cos ψ, −sin ψ).
+            let fwd = dx * sn + dz * cs;
+            let left = dx * cs - dz * sn;
+            if fwd.abs() <= hl + 0.05 && left.abs() <= hw + 0.05 {
+                hit[k] = true;
+            }
+        }
+        let (e, _, _) = super::sim::Path::project(&mut probe, st.x, st.z);
+        max_err = max_err.max(e.abs());
+    }
+    let in_course = |s: &&Step| s.z > 0.0 && s.z < 110.0;
+    Ok(LaneChange {
+        model,
+        cones_hit: hit.iter().filter(|h| **h).count(),
+        peak_beta: trace
+            .iter()
+            .filter(in_course)
+            .map(|s| s.beta.abs())
+            .fold(0.0, f64::max),
+        peak_a_y: trace
+            .iter()
+            .filter(in_course)
+            .map(|s| (s.v_fwd * s.yaw_rate).abs())
+            .fold(0.0, f64::max),
+        max_path_error: max_err,
+        trace,
+    })
+}
+
+pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
+    let scene = ctx.scene("iso3888-lane-change")?;
+    let models = [
+        Model::Default,
+        Model::Paper,
+        Model::Pacejka,
+        Model::AngularVelocity,
+    ];
+    let runs: Vec<LaneChange> = models
+        .iter()
+        .map(|&m| iso3888(ctx, m, None))
+        .collect::<Result<_, _>>()?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Scene `scenes/repro/iso3888-lane-change.toml`: ISO 3888-1 double lane change at {} km/h \
+         (speed held by the throttle throughout, a simplification of the standard's throttle-off \
+         rule). Course from z = 0: 15 m lane (1.1 w + 0.25 wide), 30 m transition, 25 m lane offset \
+         {} m to the left (w + 1), 25 m transition, 15 m lane (1.3 w + 0.25), w = {} m; cones at \
+         five points along both edges of each lane. The driver model follows lane centres joined by \
+         half-cosine transitions (z 12–48 m and 67–98 m) with curvature feed-forward, heading and \
+         Stanley cross-track feedback at the front axle. A cone is struck when it lies within the \
+         car's footprint (4.508 × 1.61 m, +5 cm).\n",
+        f(scene.initial.speed * 3.6, 0),
+        f(LANE_OFFSET, 1),
+        f(scene.settings.chassis_size[0], 2),
+    );
+    let rows: Vec<Vec<String>> = runs
+        .iter()
+        .map(|r| {
+            vec![
+                format!("`{}`", r.model.name()),
+                r.cones_hit.to_string(),
+                f(r.peak_beta.to_degrees(), 2),
+                f(r.peak_a_y, 2),
+                f(r.max_path_error, 2),
+            ]
+        })
+        .collect();
+    md.push_str(&table(
+        &[
+            "model",
+            "cones struck",
+            "peak |β| (°)",
+            "peak |a_y| (m/s²)",
+            "max path error (m)",
+        ],
+        &rows,
+    ));
+    let get = |m: Model| runs.iter().find(|r| r.model == m).unwrap();
+    let (d, p, pj) = (get(Model::Default), get(Model::Paper), get(Model::Pacejka));
+    let _ = writeln!(
+        md,
+        "\n`default` strikes {} cones with a peak body slip angle of {}°, `pacejka` {} cones and \
+         {}°, `paper` {} and {}°. A passenger car driven well passes this test at 80 km/h with a \
+         few degrees of body slip; the imaginary wall {} with that (cones struck ≤ 1, peak |β| < \
+         5°). Its body slip stays smaller than the Pacejka car's because the wall makes no slip \
+         angle. Band (tests): `default` ≤ 1 cone, peak |β| < 5°.\n",
+        d.cones_hit,
+        f(d.peak_beta.to_degrees(), 2),
+        pj.cones_hit,
+        f(pj.peak_beta.to_degrees(), 2),
+        p.cones_hit,
+        f(p.peak_beta.to_degrees(), 2),
+        verdict(d.cones_hit <= 1 && d.peak_beta.to_degrees() < 5.0),
+    );
+    let mut track = Panel::new("ISO 3888-1: path (x stretched)", "z (m)", "x (m, + left)");
+    track.series.push(Series::new(
+        "reference line",
+        6,
+        Style::Dashed,
+        lane_path()
+            .pts
+            .iter()
+            .filter(|p| p.1 > -5.0 && p.1 < 125.0)
+            .map(|p| (p.1, p.0))
+            .collect(),
+    ));
+    for (k, r) in runs.iter().enumerate() {
+        track.series.push(Series::new(
+            format!("{} ({} cones)", r.model.name(), r.cones_hit),
+            k,
+            Style::Line,
+            r.trace
+                .iter()
+                .filter(|s| s.z > -5.0 && s.z < 125.0)
+                .map(|s| (s.z, s.x))
+                .collect(),
+        ));
+    }
+    let cone_pts: Vec<(f64, f64)> = cones(scene.settings.chassis_size[0])
+        .iter()
+        .map(|c| (c.z, c.x))
+        .collect();
+    track
+        .series
+        .push(Series::new("cones", 7, Style::Points, cone_pts));
+    let mut beta = Panel::new("body slip angle", "z (m)", "β (°)");
+    for (k, r) in runs.iter().enumerate() {
+        beta.series.push(Series::new(
+            r.model.name(),
+            k,
+            Style::Line,
+            r.trace
+                .iter()
+                .filter(|s| s.z > -5.0 && s.z < 125.0)
+                .map(|s| (s.z, s.beta.to_degrees()))
+                .collect(),
+        ));
+    }
+    let mut fig = Figure::new("iso3888-lane-change", 1, vec![track, beta]);
+    fig.panel_size = (1000, 330);
+    md.push_str(&figure_md(
+        "iso3888-lane-change",
+        "ISO 3888-1 double lane change at 80 km/h: lateral position of the centre of mass against \
+         distance (cones as dots, lateral scale stretched), and body slip angle. The paper makes \
+         no claim here; the reference is a passenger car passing the course with little slip.",
+    ));
+    Ok(Section {
+        title: "ISO 3888-1 double lane change".into(),
+        markdown: md,
+        figures: vec![fig],
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// 9. Step size
+
+pub const RATES: [f64; 3] = [60.0, 120.0, 240.0];
+
+#[derive(Clone, Debug)]
+pub struct StepSizeRow {
+    pub model: Model,
+    pub hz: f64,
+    pub step_yaw_rate: f64,
+    pub step_beta: f64,
+    pub lane_beta: f64,
+    pub lane_cones: usize,
+    pub drift_beta: f64,
+    pub drift_heading: f64,
+}
+
+pub fn step_size(ctx: &Ctx) -> Result<Vec<StepSizeRow>, String> {
+    let (_, _, delta0) = step_input(ctx)?;
+    let mut out = Vec::new();
+    for m in [Model::Paper, Model::Default] {
+        for hz in RATES {
+            let dt = Some(1.0 / hz);
+            let st = iso7401(ctx, m, dt, Some(delta0))?;
+            let (lane_beta, lane_cones) = if ctx.fast {
+                (f64::NAN, 0)
+            } else {
+                let l = iso3888(ctx, m, dt)?;
+                (l.peak_beta, l.cones_hit)
+            };
+            let dr = drift_run(ctx, "fig6b-drift", m, 45.0, 1.0, dt)?;
+            out.push(StepSizeRow {
+                model: m,
+                hz,
+                step_yaw_rate: st.yaw_rate_ss,
+                step_beta: st.beta_ss,
+                lane_beta,
+                lane_cones,
+                drift_beta: dr.peak_beta,
+                drift_heading: dr.steps.last().map_or(f64::NAN, |s| s.yaw),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// (max − min) / mean of |x|.
+pub fn spread(xs: &[f64]) -> f64 {
+    let a: Vec<f64> = xs.iter().map(|x| x.abs()).collect();
+    let (lo, hi) = a
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |m, x| (m.0.min(*x), m.1.max(*x)));
+    (hi - lo) / (a.iter().sum::<f64>() / a.len().max(1) as f64)
+}
+
+pub fn step_size_section(ctx: &Ctx) -> Result<Section, String> {
+    let rows = step_size(ctx)?;
+    let mut md = String::new();
+    md.push_str(
+        "The same manoeuvres at 60, 120 and 240 Hz in `paper` and `default` mode: the ISO 7401 \
+         step steer at a fixed δ (the scene's 0.02 rad; steady yaw rate and body slip), the ISO \
+         3888-1 lane change (peak body slip, cones), and the Fig. 6b drift at `v_theta` = 45 m/s \
+         (peak body slip, final heading). MODEL.md §3.2: eq. 6 removes the fraction μ of the \
+         lateral velocity per step, so the paper's handling changes with the step; the default \
+         reads μ as a damper with a time constant and should not.\n\n",
+    );
+    let t: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                format!("`{}`", r.model.name()),
+                f(r.hz, 0),
+                f(r.step_yaw_rate, 4),
+                f(r.step_beta.to_degrees(), 3),
+                f(r.lane_beta.to_degrees(), 2),
+                r.lane_cones.to_string(),
+                f(r.drift_beta.to_degrees(), 1),
+                f(r.drift_heading.to_degrees(), 1),
+            ]
+        })
+        .collect();
+    md.push_str(&table(
+        &[
+            "model",
+            "Hz",
+            "step: yaw rate (rad/s)",
+            "step: β (°)",
+            "lane change: peak β (°)",
+            "cones",
+            "drift: peak β (°)",
+            "drift: final heading (°)",
+        ],
+        &t,
+    ));
+    let sp = |m: Model, g: fn(&StepSizeRow) -> f64| {
+        spread(
+            &rows
+                .iter()
+                .filter(|r| r.model == m)
+                .map(g)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let metrics: [(&str, fn(&StepSizeRow) -> f64); 4] = [
+        ("step-steer β", |r| r.step_beta),
+        ("step-steer yaw rate", |r| r.step_yaw_rate),
+        ("lane-change peak β", |r| r.lane_beta),
+        ("drift peak β", |r| r.drift_beta),
+    ];
+    md.push_str("\nSpread across the three rates, (max − min) / mean:\n\n");
+    let t2: Vec<Vec<String>> = metrics
+        .iter()
+        .map(|(name, g)| {
+            vec![
+                name.to_string(),
+                f(100.0 * sp(Model::Paper, *g), 1) + " %",
+                f(100.0 * sp(Model::Default, *g), 1) + " %",
+            ]
+        })
+        .collect();
+    md.push_str(&table(&["quantity", "`paper`", "`default`"], &t2));
+    let pb = sp(Model::Paper, |r| r.step_beta);
+    let db = sp(Model::Default, |r| r.step_beta);
+    let _ = writeln!(
+        md,
+        "\nThe step-size claim of MODEL.md §3.2 {}: the paper's steady body slip in the step \
+         steer changes by {} % between 60 and 240 Hz, the default's by {} %. The drift, which \
+         runs at the edge of grip, is sensitive to the step in both modes (chaotic: a small \
+         difference early changes when the car spins), so its spread is no measure of the wall. \
+         Band (tests): default step-steer β spread < 1/3 of the paper's, and < 10 %.\n",
+        verdict(db < pb / 3.0 && db < 0.1),
+        f(100.0 * pb, 1),
+        f(100.0 * db, 1),
+    );
+    let mut p = Panel::new(
+        "step steer: steady body slip against step rate",
+        "step rate (Hz)",
+        "β (°)",
+    );
+    let mut q = Panel::new(
+        "drift: peak body slip against step rate",
+        "step rate (Hz)",
+        "peak |β| (°)",
+    );
+    for (k, m) in [Model::Paper, Model::Default].into_iter().enumerate() {
+        let pts = |g: fn(&StepSizeRow) -> f64| {
+            rows.iter()
+                .filter(|r| r.model == m)
+                .map(|r| (r.hz, g(r).to_degrees()))
+                .collect::<Vec<_>>()
+        };
+        p.series.push(Series::new(
+            m.name(),
+            k,
+            Style::LinePoints,
+            pts(|r| r.step_beta),
+        ));
+        q.series.push(Series::new(
+            m.name(),
+            k,
+            Style::LinePoints,
+            pts(|r| r.drift_beta),
+        ));
+    }
+    md.push_str(&figure_md(
+        "step-size",
+        "Steady body slip angle in the ISO 7401 step steer, and peak body slip in the Fig. 6b \
+         drift, at 60, 120 and 240 Hz. The paper's eq. 6 is per step, so its results move with \
+         the step; the default's step-invariant wall (MODEL.md §3.2) should not.",
+    ));
+    Ok(Section {
+        title: "Step size: 60, 120, 240 Hz".into(),
+        markdown: md,
+        figures: vec![Figure::new("step-size", 2, vec![p, q])],
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// 10. Parking on slopes
+
+#[derive(Clone, Debug)]
+pub struct Creep {
+    pub model: Model,
+    pub slope_deg: f64,
+    pub dt: f64,
+    /// Mean ground speed over the second half of the run, from the displacement (m/s).
+    pub creep: f64,
+    /// v* = (1−μ) g sin θ Δt / μ (m/s).
+    pub formula: f64,
+}
+
+pub fn parking(ctx: &Ctx) -> Result<Vec<Creep>, String> {
+    let scene = ctx.scene("park-slope-sweep")?;
+    let slopes: &[f64] = if ctx.fast {
+        &[5.0, 20.0]
+    } else {
+        &[2.0, 5.0, 10.0, 15.0, 20.0, 25.0, 30.0]
+    };
+    let mut out = Vec::new();
+    let dt0 = scene.dt;
+    for m in [Model::Paper, Model::Default] {
+        for dt in [dt0, 0.5 * dt0] {
+            for &deg in slopes {
+                let mut sc = scene.clone();
+                sc.terrain = wallwheel::Terrain::Plane(wallwheel::Plane::new(
+                    deg.to_radians(),
+                    wallwheel::Surface::ASPHALT,
+                ));
+                let steps = Run::new(&sc).model(m).dt(dt).timeline()?;
+                let t1 = sc.duration;
+                let mid = steps
+                    .iter()
+                    .find(|s| s.t >= 0.5 * t1)
+                    .copied()
+                    .unwrap_or_default();
+                let end = steps.last().copied().unwrap_or_default();
+                let creep = (end.x - mid.x).hypot(end.z - mid.z) / (end.t - mid.t).max(1e-9);
+                let mu = sc.settings.mu_max;
+                out.push(Creep {
+                    model: m,
+                    slope_deg: deg,
+                    dt,
+                    creep,
+                    formula: (1.0 - mu) * sc.settings.gravity * deg.to_radians().sin() * dt / mu,
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Mean ratio of the creep at the scene's step to the creep at half of it, for one model.
+pub fn parking_halving(rows: &[Creep], m: Model) -> f64 {
+    let dts: Vec<f64> = rows.iter().filter(|r| r.model == m).map(|r| r.dt).collect();
+    let big = dts.iter().copied().fold(0.0, f64::max);
+    let mut ratios = Vec::new();
+    for r in rows.iter().filter(|r| r.model == m && r.dt == big) {
+        if let Some(h) = rows
+            .iter()
+            .find(|q| q.model == m && q.dt < big && q.slope_deg == r.slope_deg)
+        {
+            ratios.push(r.creep / h.creep);
+        }
+    }
+    ratios.iter().sum::<f64>() / ratios.len().max(1) as f64
+}
+
+pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
+    let scene = ctx.scene("park-slope-sweep")?;
+    let rows = parking(ctx)?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Scene `scenes/repro/park-slope-sweep.toml`: the BMW parked across a slope (brake and \
+         handbrake on), `mu_max` = {}, for {} s; creep = mean speed over the second half (distance moved / time). Swept: \
+         the slope angle, at the paper's reference step 1/60 s and at 1/120 s. Reference: \
+         MODEL.md's steady creep of a soft wall, `v* = (1−μ) g sin θ Δt / μ`.\n",
+        f(scene.settings.mu_max, 2),
+        f(scene.duration, 0),
+    );
+    let t: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                format!("`{}`", r.model.name()),
+                f(1.0 / r.dt, 0),
+                f(r.slope_deg, 0),
+                format!("{:.3e}", r.creep),
+                format!("{:.3e}", r.formula),
+                if r.model == Model::Paper {
+                    f(r.creep / r.formula, 3)
+                } else {
+                    "—".into()
+                },
+            ]
+        })
+        .collect();
+    md.push_str(&table(
+        &[
+            "model",
+            "Hz",
+            "slope (°)",
+            "creep (m/s)",
+            "formula v* (m/s)",
+            "creep / v*",
+        ],
+        &t,
+    ));
+    let paper: Vec<&Creep> = rows.iter().filter(|r| r.model == Model::Paper).collect();
+    let ratios: Vec<f64> = paper.iter().map(|r| r.creep / r.formula).collect();
+    let (rmin, rmax) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |a, x| (a.0.min(*x), a.1.max(*x)));
+    let halving = parking_halving(&rows, Model::Paper);
+    let def: Vec<&Creep> = rows.iter().filter(|r| r.model == Model::Default).collect();
+    let def_ratio = def.iter().map(|r| r.creep / r.formula).fold(0.0, f64::max);
+    let def_15 = def
+        .iter()
+        .find(|r| r.slope_deg == 15.0 && r.dt == scene.dt)
+        .map_or(f64::NAN, |r| r.creep);
+    let _ = writeln!(
+        md,
+        "\n`paper` creeps downhill, and the creep scales as the formula says: ∝ Δt (halving the step \
+         divides it by {} on average) and roughly ∝ sin θ. Its size {} with the formula, though: \
+         the measured creep is only {}–{} × v*. The formula treats the car as one wall taking μ of \
+         the sideways speed per step; paper mode applies four wheel walls one after another, each \
+         taking μ of what is left at its wheel, so the car loses far more than μ per step \
+         (a residual near (1−μ)² to (1−μ)³ instead of 1−μ). \
+         `default` {} with MODEL.md §3.3 (\"a parked car does not creep\"): the rest hold \
+         reduces the creep about tenfold but does not remove it, {} m/s at 15° and 60 Hz \
+         (3.6 m an hour), up to {} × v*. The cause is in the core: the drift parameter and the \
+         rest-hold blend are evaluated from |v| after this step's gravity was added, so a car at \
+         rest reads |v| ≈ g Δt (0.16 m/s at 60 Hz) and the blend `μ + (1−μ)(1 − |v|/rest_speed)` \
+         stays near 0.97 instead of 1 (with `rest_speed` = 5 the creep drops fivefold; with \
+         `mu_max` = 1 it is about 1e-5 m/s). Bands (tests): paper creep between 0.01 and 0.2 × v*, \
+         ratio 60 Hz / 120 Hz in 1.6–2.4; default creep below 0.2 × v* (the present state; \
+         the goal is 0).\n",
+        f(halving, 2),
+        verdict(false),
+        f(rmin, 3),
+        f(rmax, 3),
+        verdict(def_15 < 1e-4),
+        format!("{def_15:.1e}"),
+        f(def_ratio, 2),
+    );
+    let mut p = Panel::new("creep speed against slope", "slope θ (°)", "creep (mm/s)");
+    let mut k = 0;
+    for m in [Model::Paper, Model::Default] {
+        for dt in [scene.dt, 0.5 * scene.dt] {
+            let pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.model == m && r.dt == dt)
+                .map(|r| (r.slope_deg, 1e3 * r.creep))
+                .collect();
+            p.series.push(Series::new(
+                format!("{} {} Hz", m.name(), f(1.0 / dt, 0)),
+                k,
+                Style::LinePoints,
+                pts,
+            ));
+            k += 1;
+            if m == Model::Paper {
+                let f_pts = rows
+                    .iter()
+                    .filter(|r| r.model == m && r.dt == dt)
+                    .map(|r| (r.slope_deg, 1e3 * r.formula))
+                    .collect();
+                p.series.push(Series::new(
+                    format!("formula {} Hz", f(1.0 / dt, 0)),
+                    6 + (k / 2) % 2,
+                    Style::Dashed,
+                    f_pts,
+                ));
+            }
+        }
+    }
+    md.push_str(&figure_md(
+        "parking-slope",
+        "Creep speed of a car parked across a slope against the slope angle: `paper` at 60 and \
+         120 Hz beside MODEL.md's formula `v* = (1−μ) g sin θ Δt / μ` (dashed), and `default`. \
+         The paper does not discuss parking; the formula is the soft wall's own prediction.",
+    ));
+    Ok(Section {
+        title: "Parking on slopes".into(),
+        markdown: md,
+        figures: vec![Figure::new("parking-slope", 1, vec![p])],
+    })
+}

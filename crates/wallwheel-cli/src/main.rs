@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use wallwheel::scenario::{csv_header, RunSummary, Sample, Scenario};
 
-const USAGE: &str = "usage: wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]\n       wallwheel hash SCENARIO.toml\n       wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]";
+const USAGE: &str = "usage: wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]\n       wallwheel hash SCENARIO.toml";
 
 enum Failure {
     /// Bad input: exit 2.
@@ -79,7 +79,10 @@ fn run(args: &[String]) -> Result<(), Failure> {
             }
         }),
         Some("-h" | "--help" | "help") => {
-            println!("{USAGE}");
+            println!(
+                "{USAGE}\n       {}",
+                repro::USAGE.trim_start_matches("usage: ")
+            );
             Ok(())
         }
         Some(other) => Err(usage(&format!("unknown command {other}"))),

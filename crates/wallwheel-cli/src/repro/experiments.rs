@@ -58,14 +58,14 @@ pub fn contact_stats(steps: &[Step]) -> ContactStats {
 fn contact_timeline(title: &str, steps: &[Step]) -> Panel {
     let mut p = Panel::new(title, "t (s)", "");
     p.y_range = Some((-0.3, 4.1));
-    for w in 0..4 {
+    for (w, name) in WHEELS.iter().enumerate() {
         let base = (3 - w) as f64;
         let pts = steps
             .iter()
             .map(|s| (s.t, base + if s.contact[w] { 0.75 } else { 0.0 }))
             .collect();
         p.series.push(Series::new("", w, Style::Line, pts));
-        p.y_ticks.push((base + 0.375, WHEELS[w].to_string()));
+        p.y_ticks.push((base + 0.375, name.to_string()));
     }
     p
 }
@@ -357,9 +357,9 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
         roll.series.push(q);
     }
     let mut loads = Panel::new("wheel loads, default", "t (s)", "load (N)");
-    for w in 0..4 {
+    for (w, name) in WHEELS.iter().enumerate() {
         loads.series.push(Series::new(
-            WHEELS[w],
+            *name,
             w,
             Style::Line,
             d.1.iter().map(|x| (x.t, x.load[w])).collect(),
@@ -895,6 +895,14 @@ pub fn turning_circle(ctx: &Ctx) -> Result<Vec<CirclePoint>, String> {
     Ok(out)
 }
 
+/// The angular-velocity baseline's yaw rate over `v_r tan δ / L`: it turns at `v sin δ / L`
+/// with `v` the centre of mass's speed along the heading, so its rear axle moves at
+/// `v_r = v sqrt(1 + (l_r sin δ / L)²)`: the ratio is `cos δ / sqrt(1 + (l_r sin δ / L)²)`.
+pub fn angular_velocity_ratio(s: &wallwheel::VehicleSettings, delta: f64) -> f64 {
+    let k = s.cg_to_rear * delta.sin() / s.wheelbase();
+    delta.cos() / (1.0 + k * k).sqrt()
+}
+
 pub fn turning_circle_section(ctx: &Ctx) -> Result<Section, String> {
     let r = turning_circle(ctx)?;
     let mut md = String::new();
@@ -942,14 +950,23 @@ pub fn turning_circle_section(ctx: &Ctx) -> Result<Section, String> {
         md,
         ".\n\nThe imaginary wall {} with the kinematic bicycle at low speed (`default` within {} %, \
          `paper` within {} %): the rigid wall (μ ≈ 1 at 2 m/s) is exactly the no-side-slip \
-         constraint the bicycle model assumes. The `angular-velocity` baseline turns at \
-         `v sin δ / l`, i.e. it treats the body speed as the front-axle speed: it under-rotates by \
-         `cos δ` ({} % at 0.4 rad), a small disagreement built into eq. 1–2. Band (tests): \
-         `default` and `paper` within 3 %, `angular-velocity` ratio at 0.4 rad within 2 % of \
-         cos 0.4.\n",
+         constraint the bicycle model assumes. The `angular-velocity` baseline {} with it: it \
+         turns at `v sin δ / l` (eq. 1–2 take the body speed for the front axle's, so it \
+         under-rotates by `cos δ`) and moves the centre of mass along the heading, so its rear \
+         axle slides sideways at `ψ̇ l_r`; together `ratio = cos δ / sqrt(1 + (l_r sin δ / L)²)` \
+         = {} at 0.4 rad, measured {} ({} % off the bicycle). Band (tests): `default` and \
+         `paper` within 3 %, `angular-velocity` within 1 % of that formula.\n",
         verdict(w(Model::Default) < 0.03 && w(Model::Paper) < 0.03),
         f(100.0 * w(Model::Default), 2),
         f(100.0 * w(Model::Paper), 2),
+        verdict(false),
+        f(angular_velocity_ratio(&ctx.scene("turning-circle")?.settings, 0.4), 4),
+        f(
+            r.iter()
+                .find(|p| p.model == Model::AngularVelocity && (p.delta - 0.4).abs() < 1e-9)
+                .map_or(f64::NAN, |p| p.yaw_rate / p.reference),
+            4
+        ),
         f(100.0 * w(Model::AngularVelocity), 1),
     );
     let mut p = Panel::new(

@@ -65,7 +65,6 @@ pub fn bicycle_yaw_rate(
 
 #[derive(Clone, Debug)]
 pub struct CircleStep {
-    pub target_speed: f64,
     pub held: bool,
     /// Mean lateral acceleration v·ψ̇ (m/s²), steering (rad), radius (m), body slip (rad).
     pub a_y: f64,
@@ -83,7 +82,6 @@ pub struct Iso4138 {
     pub intercept: f64,
     /// Largest held lateral acceleration (m/s²).
     pub max_a_y: f64,
-    pub trace: Vec<Step>,
 }
 
 fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64) {
@@ -102,11 +100,10 @@ fn linear_fit(pts: &[(f64, f64)]) -> (f64, f64) {
 pub fn iso4138(ctx: &Ctx, model: Model) -> Result<Iso4138, String> {
     let scene = ctx.scene("iso4138-circle")?;
     let radius = scene.initial.position[0].hypot(scene.initial.position[2]);
-    let accels: Vec<f64> = if ctx.fast {
-        vec![1.0, 3.0, 5.0, 7.0, 9.0, 11.0]
-    } else {
-        (1..=26).map(|k| 0.5 * k as f64).collect()
-    };
+    // Fine steps matter near the limit: a big jump in speed throws the car off the circle.
+    let accels: Vec<f64> = (1..=if ctx.fast { 22 } else { 26 })
+        .map(|k| 0.5 * k as f64)
+        .collect();
     let hold = if ctx.fast { 5.0 } else { 6.0 };
     let speeds: Vec<f64> = accels.iter().map(|a| (a * radius).sqrt()).collect();
     let run = Run::new(&scene)
@@ -150,7 +147,6 @@ pub fn iso4138(ctx: &Ctx, model: Model) -> Result<Iso4138, String> {
             && beta.abs() < 0.26;
         failed |= !ok;
         steps.push(CircleStep {
-            target_speed: v,
             held: !failed,
             a_y,
             steer,
@@ -175,7 +171,6 @@ pub fn iso4138(ctx: &Ctx, model: Model) -> Result<Iso4138, String> {
         gradient,
         intercept,
         max_a_y,
-        trace,
     })
 }
 
@@ -922,7 +917,8 @@ pub fn step_size_section(ctx: &Ctx) -> Result<Section, String> {
                 .collect::<Vec<_>>(),
         )
     };
-    let metrics: [(&str, fn(&StepSizeRow) -> f64); 4] = [
+    type Metric = (&'static str, fn(&StepSizeRow) -> f64);
+    let metrics: [Metric; 4] = [
         ("step-steer β", |r| r.step_beta),
         ("step-steer yaw rate", |r| r.step_yaw_rate),
         ("lane-change peak β", |r| r.lane_beta),
@@ -1141,7 +1137,7 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
         f(rmin, 3),
         f(rmax, 3),
         verdict(def_15 < 1e-4),
-        format!("{def_15:.1e}"),
+        f(def_15 * 1e3, 2) + " × 10⁻³",
         f(def_ratio, 2),
     );
     let mut p = Panel::new("creep speed against slope", "slope θ (°)", "creep (mm/s)");

@@ -96,9 +96,11 @@ pub const EXPERIMENTS: [(&str, Experiment); 10] = [
     ("parking on slopes", iso::parking_section),
 ];
 
-/// Parse `repro` arguments and run; errors are (message, exit code).
+/// The `repro` command line.
+pub const USAGE: &str = "usage: wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]";
+
+/// Parse `repro` arguments and run; errors are (message, exit code: 2 bad input, 1 output).
 pub fn main(args: &[String]) -> Result<(), (String, u8)> {
-    const USAGE: &str = "usage: wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]";
     let usage = |m: &str| (format!("{m}; {USAGE}"), 2u8);
     let mut out = None;
     let mut scenes = PathBuf::from("scenes");
@@ -158,7 +160,7 @@ pub fn main(args: &[String]) -> Result<(), (String, u8)> {
     for &n in &selected {
         let (name, run) = EXPERIMENTS[n - 1];
         bar.set_message(name);
-        let s = run(&ctx).map_err(|m| (format!("experiment {n} ({name}): {m}"), 1))?;
+        let s = run(&ctx).map_err(|m| (format!("experiment {n} ({name}): {m}"), 2))?;
         for fig in &s.figures {
             plot::save(fig, &out.join("figures")).map_err(|m| (m, 1))?;
         }

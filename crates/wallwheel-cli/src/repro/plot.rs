@@ -67,10 +67,6 @@ impl Panel {
             ..Default::default()
         }
     }
-    pub fn with(mut self, s: Series) -> Panel {
-        self.series.push(s);
-        self
-    }
 }
 
 /// A figure: panels in a grid, saved as `name.svg` and `name.png`.
@@ -252,7 +248,7 @@ fn draw<DB: DrawingBackend>(
                         pts.clone(),
                         6,
                         4,
-                        color.stroke_width(2).into(),
+                        color.stroke_width(2),
                     ))
                     .map_err(e)?,
                 Style::Points => chart

@@ -15,9 +15,8 @@ pub struct Step {
     pub roll: f64,
     /// Speed (m/s).
     pub speed: f64,
-    /// Forward and left body velocity (m/s).
+    /// Forward body velocity (m/s).
     pub v_fwd: f64,
-    pub v_left: f64,
     /// Yaw rate about the body's up axis (rad/s, + left).
     pub yaw_rate: f64,
     /// Body slip angle (rad, + when the car slides to its left): the angle of the velocity to
@@ -57,7 +56,6 @@ impl Step {
             roll,
             speed: b.velocity_ws.length(),
             v_fwd,
-            v_left,
             yaw_rate,
             beta: if b.velocity_ws.length() > 0.5 {
                 super::sim::wrap(v_left.atan2(v_fwd) + yaw_rate * dt)
@@ -145,15 +143,6 @@ pub fn mean(steps: &[Step], t0: f64, t1: f64, f: impl Fn(&Step) -> f64) -> f64 {
     } else {
         sum / n as f64
     }
-}
-
-/// Largest |f| over the steps with `t` in `[t0, t1]`.
-pub fn peak_abs(steps: &[Step], t0: f64, t1: f64, f: impl Fn(&Step) -> f64) -> f64 {
-    steps
-        .iter()
-        .filter(|s| s.t >= t0 && s.t <= t1)
-        .map(|s| f(s).abs())
-        .fold(0.0, f64::max)
 }
 
 /// Wrap an angle to (−π, π].

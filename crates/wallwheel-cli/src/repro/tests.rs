@@ -1,1 +1,350 @@
+//! Band tests: the key numbers of each experiment, in its fast form (shorter runs, fewer sweep
+//! points), stay inside the bands that `docs/validation.md` documents. Each band is wide
+//! enough to survive honest tuning and narrow enough to catch a change of behaviour.
 
+use super::experiments::*;
+use super::iso::*;
+use super::*;
+use wallwheel::Model;
+
+fn ctx() -> Ctx {
+    Ctx {
+        scenes: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes")),
+        fast: true,
+    }
+}
+
+/// Fig. 5: on the banked, sloped track an impulse-model wheel leaves the ground and touches
+/// down again; the kinematic baselines never leave it.
+#[test]
+fn fig5_wheels_leave_and_retouch_the_ground_only_in_the_impulse_models() {
+    let r = fig5(&ctx()).unwrap();
+    for (m, steps, c) in &r.runs {
+        let lifts: usize = c.lift_offs.iter().sum();
+        if m.is_kinematic() {
+            assert_eq!(lifts, 0, "{}", m.name());
+            assert!(c.airborne.iter().all(|a| *a == 0.0), "{}", m.name());
+        } else if *m == Model::Default {
+            assert!(lifts >= 1, "default: no lift-off");
+            assert!(c.touchdowns >= 1, "default: no touch-down");
+            // The car stays on the 12 m road around the 40 m circle (it is driven, not thrown).
+            let r_end = steps.last().map(|s| s.x.hypot(s.z)).unwrap();
+            assert!(
+                (r_end - FIG5_RADIUS).abs() < 8.0,
+                "default ends {r_end} m from the centre"
+            );
+        }
+    }
+}
+
+/// Fig. 6a: over the bumps the wheels unload and touch down independently in `default`; the
+/// kinematic baseline's loads stay at the static shares.
+#[test]
+fn fig6a_default_jolts_and_kinematic_does_not() {
+    let r = fig6a(&ctx()).unwrap();
+    let get = |m: Model| r.runs.iter().find(|x| x.0 == m).unwrap();
+    let range = |steps: &[super::sim::Step], w: usize| {
+        steps
+            .iter()
+            .filter(|s| s.t > 1.0)
+            .fold((f64::INFINITY, 0.0f64), |a, s| {
+                (a.0.min(s.load[w]), a.1.max(s.load[w]))
+            })
+    };
+    let d = get(Model::Default);
+    assert!(
+        d.2.lift_offs.iter().sum::<usize>() >= 4,
+        "{:?}",
+        d.2.lift_offs
+    );
+    assert!(d.2.lone_touchdowns >= 2);
+    let (lo, hi) = range(&d.1, 0);
+    assert!(hi - lo > 0.5 * 2900.0, "default FL load range {lo}..{hi}");
+    let k = get(Model::AngularVelocity);
+    let (lo, hi) = range(&k.1, 0);
+    assert!(hi - lo < 0.02 * hi, "kinematic FL load range {lo}..{hi}");
+}
+
+/// Fig. 6b: in paper mode the drift starts near `v_theta` (eq. 8); in default mode at the
+/// friction limit, whatever `v_theta` is above it.
+#[test]
+fn fig6b_drift_onset_follows_v_theta_in_paper_mode_and_grip_in_default() {
+    let r = fig6b(&ctx()).unwrap();
+    for d in &r.onset {
+        match d.model {
+            Model::Paper => {
+                let ratio = d.onset_speed / d.v_theta;
+                assert!(
+                    (0.85..1.15).contains(&ratio),
+                    "paper v_theta {}: onset {}",
+                    d.v_theta,
+                    d.onset_speed
+                );
+            }
+            _ if d.v_theta >= r.friction_onset => {
+                let ratio = d.onset_speed / r.friction_onset;
+                assert!(
+                    (0.85..1.15).contains(&ratio),
+                    "default v_theta {}: onset {}",
+                    d.v_theta,
+                    d.onset_speed
+                );
+            }
+            _ => {}
+        }
+    }
+    // Above v_theta the paper's wall is gone: at v_theta = 35 the car cannot turn.
+    let p35 = r
+        .v_sweep
+        .iter()
+        .find(|d| d.model == Model::Paper && d.v_theta == 35.0)
+        .unwrap();
+    let heading = p35.steps.last().unwrap().yaw.abs();
+    assert!(heading < 0.1, "paper at v_theta 35 turned {heading} rad");
+}
+
+/// Near-zero steering: every model follows the kinematic bicycle's heading within 5 % at
+/// δ = 1e-3 rad, and δ = 0 keeps a straight line.
+#[test]
+fn near_zero_steering_is_well_conditioned_in_every_model() {
+    for n in near_zero(&ctx()).unwrap() {
+        if n.delta == 0.0 {
+            assert!(
+                n.heading.abs() < 1e-9 && n.lateral.abs() < 1e-6,
+                "{} {:?}",
+                n.model.name(),
+                (n.heading, n.lateral)
+            );
+        } else if n.delta == 1e-3 {
+            let rel = (n.heading / n.heading_ref - 1.0).abs();
+            assert!(
+                rel < 0.05,
+                "{}: heading {} vs {}",
+                n.model.name(),
+                n.heading,
+                n.heading_ref
+            );
+        }
+    }
+}
+
+/// Low-speed circle: the walls sit on v tan δ / L within 3 %; eq. 1–2 under-rotate by cos δ
+/// and, moving the centre of mass along the heading, let the rear axle slide sideways.
+#[test]
+fn turning_circle_matches_the_kinematic_bicycle() {
+    for p in turning_circle(&ctx()).unwrap() {
+        let ratio = p.yaw_rate / p.reference;
+        match p.model {
+            Model::Default | Model::Paper => {
+                assert!(
+                    (ratio - 1.0).abs() < 0.03,
+                    "{} δ {}: ratio {ratio}",
+                    p.model.name(),
+                    p.delta
+                )
+            }
+            Model::AngularVelocity if p.delta == 0.4 => {
+                let expected =
+                    angular_velocity_ratio(&ctx().scene("turning-circle").unwrap().settings, 0.4);
+                assert!(
+                    (ratio / expected - 1.0).abs() < 0.01,
+                    "angular-velocity ratio {ratio}, expected {expected}"
+                )
+            }
+            _ => {}
+        }
+    }
+}
+
+/// ISO 4138: default is friction-limited inside the passenger-car band and nearly neutral; the
+/// paper's wall holds more than any tyre could.
+#[test]
+fn iso4138_max_lateral_acceleration_bands() {
+    let c = ctx();
+    let d = iso4138(&c, Model::Default).unwrap();
+    assert!(
+        (0.8 * 9.81..1.05 * 9.81).contains(&d.max_a_y),
+        "default max a_y {}",
+        d.max_a_y
+    );
+    assert!(
+        d.gradient.to_degrees().abs() * 9.81 < 1.0,
+        "default gradient {}",
+        d.gradient
+    );
+    let l_over_r = c.scene("iso4138-circle").unwrap().settings.wheelbase() / 40.0;
+    assert!(
+        (d.intercept / l_over_r - 1.0).abs() < 0.05,
+        "default steer at 0 g {}",
+        d.intercept
+    );
+    let p = iso4138(&c, Model::Paper).unwrap();
+    assert!(p.max_a_y > 1.05 * 9.81, "paper max a_y {}", p.max_a_y);
+}
+
+/// ISO 7401: the wall's yaw rate follows the steering almost at once; the Pacejka car lags like
+/// the linear bicycle.
+#[test]
+fn iso7401_response_times() {
+    let c = ctx();
+    let (scene, t_step, _) = {
+        let s = c.scene("iso7401-step").unwrap();
+        let t = s
+            .controls
+            .iter()
+            .find(|p| p.controls.steer != 0.0)
+            .unwrap()
+            .t;
+        (s, t, ())
+    };
+    let d = iso7401(&c, Model::Default, None, None).unwrap();
+    assert!((d.a_y - 4.0).abs() < 0.2, "default a_y {}", d.a_y);
+    let s = &scene.settings;
+    let times: Vec<f64> = d.trace.iter().map(|x| x.t).collect();
+    let (rate, delta) = (s.steer_rate, d.delta);
+    let bike = bicycle_yaw_rate(
+        s,
+        scene.initial.speed,
+        |t| {
+            if t < t_step {
+                0.0
+            } else {
+                (rate * (t - t_step)).min(delta)
+            }
+        },
+        &times,
+    );
+    let t50 = t_step + 0.5 * delta / rate;
+    let b90 = times
+        .iter()
+        .zip(&bike)
+        .find(|(t, r)| **t >= t50 && **r >= 0.9 * bike[bike.len() - 1])
+        .map(|(t, _)| t - t50)
+        .unwrap();
+    assert!(
+        d.response_time < 0.1 && d.response_time < b90,
+        "default {} vs bicycle {b90}",
+        d.response_time
+    );
+    let p = iso7401(&c, Model::Pacejka, None, None).unwrap();
+    assert!(
+        (p.response_time / b90 - 1.0).abs() < 0.5,
+        "pacejka {} vs bicycle {b90}",
+        p.response_time
+    );
+}
+
+/// ISO 3888-1: the default car passes the double lane change at 80 km/h with little body slip.
+#[test]
+fn iso3888_default_passes_the_lane_change() {
+    let l = iso3888(&ctx(), Model::Default, None).unwrap();
+    assert!(l.cones_hit <= 1, "{} cones", l.cones_hit);
+    assert!(
+        l.peak_beta.to_degrees() < 5.0,
+        "peak β {}",
+        l.peak_beta.to_degrees()
+    );
+    assert!(l.max_path_error < 0.6, "path error {}", l.max_path_error);
+}
+
+/// Step size: the default's steady body slip does not depend on the step; the paper's does.
+#[test]
+fn step_size_invariance_of_the_default_wall() {
+    let rows = step_size(&ctx()).unwrap();
+    let sp = |m: Model| {
+        spread(
+            &rows
+                .iter()
+                .filter(|r| r.model == m)
+                .map(|r| r.step_beta)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (p, d) = (sp(Model::Paper), sp(Model::Default));
+    assert!(d < 0.1 && d < p / 3.0, "spread default {d}, paper {p}");
+}
+
+/// Parking: the paper's soft wall creeps ∝ Δt (well below MODEL.md's one-wall formula); the
+/// default creeps far less (not yet zero: see the report).
+#[test]
+fn parking_creep_bands() {
+    let rows = parking(&ctx()).unwrap();
+    for r in &rows {
+        let ratio = r.creep / r.formula;
+        match r.model {
+            Model::Paper => assert!(
+                (0.01..0.2).contains(&ratio),
+                "paper {}° {} Hz: {ratio}",
+                r.slope_deg,
+                1.0 / r.dt
+            ),
+            _ => assert!(
+                ratio < 0.2,
+                "default {}° {} Hz: {ratio}",
+                r.slope_deg,
+                1.0 / r.dt
+            ),
+        }
+    }
+    let h = parking_halving(&rows, Model::Paper);
+    assert!((1.6..2.4).contains(&h), "paper 60/120 Hz creep ratio {h}");
+}
+
+/// The CLI: a bad --out is a clear input error (exit 2); a good one gets the report and the
+/// figures, whose numbers are this run's.
+#[test]
+fn repro_cli_rejects_a_bad_out_and_writes_report_and_figures() {
+    let args = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    let file = std::env::temp_dir().join(format!("wallwheel-repro-file-{}", std::process::id()));
+    std::fs::write(&file, b"x").unwrap();
+    let (msg, code) = main(&args(&["--out", file.to_str().unwrap()])).unwrap_err();
+    assert_eq!(code, 2);
+    assert!(msg.contains("not a folder"), "{msg}");
+    let _ = std::fs::remove_file(&file);
+    assert_eq!(main(&args(&[])).unwrap_err().1, 2);
+    assert_eq!(
+        main(&args(&["--out", "x", "--only", "11"])).unwrap_err().1,
+        2
+    );
+
+    let dir = std::env::temp_dir().join(format!("wallwheel-repro-out-{}", std::process::id()));
+    let scenes = concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes");
+    main(&args(&[
+        "--out",
+        dir.to_str().unwrap(),
+        "--scenes",
+        scenes,
+        "--only",
+        "4",
+    ]))
+    .unwrap();
+    let md = std::fs::read_to_string(dir.join("validation.md")).unwrap();
+    for ext in ["svg", "png"] {
+        let p = dir
+            .join("figures")
+            .join(format!("near-zero-steering.{ext}"));
+        assert!(
+            std::fs::metadata(&p)
+                .map(|m| m.len() > 1000)
+                .unwrap_or(false),
+            "{}",
+            p.display()
+        );
+    }
+    // The report's numbers are the run's: the angular-velocity heading at δ = 1e-3 rad.
+    let full = Ctx {
+        fast: false,
+        ..ctx()
+    };
+    let n = near_zero(&full).unwrap();
+    let av = n
+        .iter()
+        .find(|n| n.model == Model::AngularVelocity && n.delta == 1e-3)
+        .unwrap();
+    assert!(
+        md.contains(&format!("{:.3e}", av.heading)),
+        "report lacks {:.3e}",
+        av.heading
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -3,7 +3,7 @@
 
 use super::plot::{Figure, Panel, Series, Style};
 use super::sim::{mean, Follower, Polyline, Run, SpeedHold, Step};
-use super::{f, figure_md, table, verdict, Ctx, Section};
+use super::{f, figure_md, table, verdict, verdict_plural, Ctx, Section};
 use std::fmt::Write as _;
 use wallwheel::{Controls, Model};
 
@@ -157,11 +157,12 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
     let r = fig5(ctx)?;
     let mut md = String::new();
     md.push_str(
-        "Scene `scenes/repro/fig5-banked.toml`: the `sport` car on a 40 m curve banked 12° on \
-         ground sloping 4°, entering at 17 m/s, then sharp steering (0.3 rad, −0.1 rad, 0.3 rad) \
-         at full throttle. The paper (Fig. 5) claims that on a sloped track the wheels leave the \
-         ground and touch it again, visible in the skid marks, because each wheel is simulated on \
-         its own; the kinematic baselines cannot do this.\n\n",
+        "Scene `scenes/repro/fig5-banked.toml`: the `sport` car on a 40 m circular road banked \
+         12° on ground sloping 4°, driven at 20 m/s by a path-following driver model along the \
+         road's centre line with a weave of 2.5 m, five periods a lap: sharp left and right \
+         turns. The paper (Fig. 5) claims that on a sloped track the wheels leave the ground and \
+         touch it again, visible in the skid marks, because each wheel is simulated on its own; \
+         the kinematic baselines cannot do this.\n\n",
     );
     let mut rows = Vec::new();
     for (m, _, c) in &r.runs {
@@ -238,6 +239,13 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Fig. 5 — path control on a banked, sloped track".into(),
+        summary: format!(
+            "{}: wheels leave and retouch the ground (`default` {} lift-offs, `paper` {}); kinematic baselines {}",
+            verdict(lifts(Model::Default) > 0 && kin == 0),
+            lifts(Model::Default),
+            lifts(Model::Paper),
+            kin
+        ),
         markdown: md,
         figures: vec![traj, timeline],
     })
@@ -315,17 +323,36 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
     let get = |m: Model| r.runs.iter().find(|x| x.0 == m).unwrap();
     let d = get(Model::Default);
     let k = get(Model::AngularVelocity);
-    let roll_d = rms(&d.1, 1.0, |x| x.roll);
-    let roll_k = rms(&k.1, 1.0, |x| x.roll);
+    let load_range = |steps: &[Step]| {
+        steps
+            .iter()
+            .filter(|x| x.t > 1.0)
+            .fold((f64::INFINITY, 0.0f64), |a, x| {
+                (a.0.min(x.load[0]), a.1.max(x.load[0]))
+            })
+    };
+    let (dlo, dhi) = load_range(&d.1);
+    let (klo, khi) = load_range(&k.1);
+    let lifts: usize = d.2.lift_offs.iter().sum();
     let _ = writeln!(
         md,
-        "\nThe imaginary wall {} with the paper's claim: with `default` the body rolls {}× and \
-         the front-left load swings much more than with the `angular-velocity` baseline, whose \
-         body only follows the ground normal under its centre of mass and whose loads are the \
-         static shares; wheels touch down one at a time ({} of {} touch-downs alone in their \
-         step). Band (tests): `default` roll RMS > 3× the kinematic one, ≥ 1 lift-off.\n",
-        verdict(roll_d > 3.0 * roll_k && d.2.lift_offs.iter().sum::<usize>() > 0),
-        f(roll_d / roll_k.max(1e-12), 1),
+        "\nThe imaginary wall {} with the paper's claim: in `default` the front-left load swings \
+         between {} and {} N against the kinematic baseline's {}–{} N (its loads are the static \
+         shares), the wheels unload completely and touch down again ({} lift-offs), one at a time \
+         ({} of {} touch-downs alone in their step), and the body rolls and pitches in damped \
+         oscillations. The kinematic baselines cannot jolt: their body snaps to the ground normal \
+         under the centre of mass, which shows as short spikes of pitch and roll while the centre \
+         of mass crosses a bump's flank (hence their larger pitch RMS), not as motion of a sprung \
+         body. Every bump unloads a wheel fully here: the wheels have no mass, and the damper \
+         (2800 N·s/m) resists the extension as the ground falls away; a real 6 cm bump at 12 m/s \
+         would unload a wheel, rarely to zero. Band (tests): `default` ≥ 4 lift-offs, ≥ 2 lone \
+         touch-downs, FL load range > 50 % of its static load; kinematic FL load range < 2 %.\n",
+        verdict(lifts >= 4 && dhi - dlo > 0.5 * 2900.0 && khi - klo < 0.02 * khi),
+        f(dlo, 0),
+        f(dhi, 0),
+        f(klo, 0),
+        f(khi, 0),
+        lifts,
         d.2.lone_touchdowns,
         d.2.touchdowns
     );
@@ -375,6 +402,15 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Fig. 6a — jolting over a bumpy road".into(),
+        summary: format!(
+            "{}: `default` FL load {}–{} N, {} lift-offs, wheels touch down one at a time; kinematic load {}–{} N",
+            verdict(lifts >= 4 && dhi - dlo > 0.5 * 2900.0 && khi - klo < 0.02 * khi),
+            f(dlo, 0),
+            f(dhi, 0),
+            lifts,
+            f(klo, 0),
+            f(khi, 0)
+        ),
         markdown: md,
         figures: vec![fig],
     })
@@ -577,8 +613,11 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
          car slides when the tyres saturate, at the speed where `μ_s g` is reached on the \
          circle `L / tan|δ|`, {} m/s, whatever `v_theta` is above it (largest deviation {} %): \
          drift there comes from grip, as in a real car, and `v_theta` only matters below it. \
-         Both drift as Fig. 6b shows; under full throttle the `sport` car in `default` mode \
-         spins (power oversteer: the driven rear wheels spend their friction circle on traction). \
+         After the full-throttle right steer of Fig. 6b, `paper` drifts through the turn (peak \
+         |β| 10–40°, heading −30° to −80°) much as the paper's figure shows, while the `sport` \
+         car in `default` mode spins (|β| → 180°: power oversteer, the driven rear wheels spend \
+         their friction circle on traction); the default drifts under partial throttle, as in \
+         the onset scene. \
          Band (tests): paper onset within 15 % of `v_theta`, default onset within 15 % of the \
          friction prediction.\n",
         verdict(!paper_ok.is_empty() && paper_err < 0.15 && def_err < 0.15),
@@ -669,6 +708,13 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Fig. 6b — drifting".into(),
+        summary: format!(
+            "{}: `paper` drifts at `v_theta` (onset within {} %); `default` at the friction limit {} m/s (within {} %), and spins under Fig. 6b's full throttle",
+            verdict(!paper_ok.is_empty() && paper_err < 0.15 && def_err < 0.15),
+            f(100.0 * paper_err, 1),
+            f(r.friction_onset, 1),
+            f(100.0 * def_err, 1)
+        ),
         markdown: md,
         figures: vec![Figure::new("fig6b-drifting", 2, panels)],
     })
@@ -803,7 +849,7 @@ pub fn near_zero_section(ctx: &Ctx) -> Result<Section, String> {
     let _ =
         writeln!(
         md,
-        "\nAll models {} with the kinematic bicycle here: the largest heading error at δ ≠ 0 is \
+        "\nEvery model: {} with the kinematic bicycle here: the largest heading error at δ ≠ 0 is \
          {} %, and δ = 0 keeps the heading and the line exactly ({}). With `ω = v sin δ / l` \
          written as a product, as this implementation does, eq. 1's infinite radius never appears, \
          so the paper's ill-conditioning argument concerns the radius form, not the model. The \
@@ -848,6 +894,11 @@ pub fn near_zero_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Near-zero steering".into(),
+        summary: format!(
+            "{}: every model within {} % of the kinematic bicycle's heading; δ = 0 exactly straight: the paper's ill-conditioning does not appear",
+            verdict(worst < 0.05 && straight_ok),
+            f(100.0 * worst, 2)
+        ),
         markdown: md,
         figures: vec![Figure::new("near-zero-steering", 2, vec![head, lat])],
     })
@@ -950,7 +1001,7 @@ pub fn turning_circle_section(ctx: &Ctx) -> Result<Section, String> {
         md,
         ".\n\nThe imaginary wall {} with the kinematic bicycle at low speed (`default` within {} %, \
          `paper` within {} %): the rigid wall (μ ≈ 1 at 2 m/s) is exactly the no-side-slip \
-         constraint the bicycle model assumes. The `angular-velocity` baseline {} with it: it \
+         constraint the bicycle model assumes. The kinematic baselines {} with it (`front-wheel` behaves alike). `angular-velocity` \
          turns at `v sin δ / l` (eq. 1–2 take the body speed for the front axle's, so it \
          under-rotates by `cos δ`) and moves the centre of mass along the heading, so its rear \
          axle slides sideways at `ψ̇ l_r`; together `ratio = cos δ / sqrt(1 + (l_r sin δ / L)²)` \
@@ -959,7 +1010,7 @@ pub fn turning_circle_section(ctx: &Ctx) -> Result<Section, String> {
         verdict(w(Model::Default) < 0.03 && w(Model::Paper) < 0.03),
         f(100.0 * w(Model::Default), 2),
         f(100.0 * w(Model::Paper), 2),
-        verdict(false),
+        verdict_plural(false),
         f(angular_velocity_ratio(&ctx.scene("turning-circle")?.settings, 0.4), 4),
         f(
             r.iter()
@@ -1016,6 +1067,14 @@ pub fn turning_circle_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Low-speed turning circle".into(),
+        summary: format!(
+            "walls {} (`default` {} %, `paper` {} % off `v tan δ / L`); kinematic baselines {} ({} % low at 0.4 rad)",
+            verdict_plural(w(Model::Default) < 0.03 && w(Model::Paper) < 0.03),
+            f(100.0 * w(Model::Default), 2),
+            f(100.0 * w(Model::Paper), 2),
+            verdict_plural(false),
+            f(100.0 * w(Model::AngularVelocity), 1)
+        ),
         markdown: md,
         figures: vec![Figure::new("turning-circle", 2, vec![p, q])],
     })

@@ -242,7 +242,7 @@ pub fn iso4138_section(ctx: &Ctx) -> Result<Section, String> {
          (nor the reference tyre without load sensitivity) reproduces. With the rigid wall \
          (μ = 1 at low speed) the steering stays at the Ackermann angle whatever the lateral \
          acceleration: a wall has no slip angle. Bands (tests): `default` max a_y in 0.8–1.05 g, \
-         `paper` max a_y above 1.05 g or ended by roll-over, |gradient| < 1 °/g for `default`.\n",
+         `paper` max a_y above 1.05 g, |gradient| < 1 °/g and steer at 0 g within 5 % of `L/R` for `default`.\n",
         f(d.max_a_y / G, 2),
         verdict(band(d.max_a_y)),
         f(s.tyre_grip, 2),
@@ -306,6 +306,15 @@ pub fn iso4138_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "ISO 4138 steady-state circular driving".into(),
+        summary: format!(
+            "max a_y: `default` {} g and `pacejka` {} g {}; `paper` {} g {} (no friction limit); all near neutral steer (`default` {} °/g)",
+            f(d.max_a_y / G, 2),
+            f(pj.max_a_y / G, 2),
+            verdict(band(d.max_a_y) && band(pj.max_a_y)),
+            f(p.max_a_y / G, 2),
+            verdict(band(p.max_a_y)),
+            f(deg_per_g(d.gradient), 2)
+        ),
         markdown: md,
         figures: vec![Figure::new("iso4138-circle", 2, vec![steer, beta])],
     })
@@ -339,6 +348,8 @@ pub struct StepSteer {
     pub a_y: f64,
     pub yaw_rate_ss: f64,
     pub beta_ss: f64,
+    /// The steady body slip read naively from the axes after each step (rad), biased by −ψ̇Δt.
+    pub beta_ss_after_step: f64,
     /// Time from 50 % steering input to 90 % of the steady yaw rate (s).
     pub response_time: f64,
     /// (peak − steady) / steady yaw rate.
@@ -434,6 +445,7 @@ pub fn iso7401(
         a_y: a_of(&trace),
         yaw_rate_ss,
         beta_ss: mean(&trace, t_ss, t_end, |s| s.beta),
+        beta_ss_after_step: mean(&trace, t_ss, t_end, |s| s.beta - s.yaw_rate * run.scene.dt),
         response_time,
         overshoot,
         trace,
@@ -521,8 +533,10 @@ pub fn iso7401_section(ctx: &Ctx) -> Result<Section, String> {
          linear bicycle and {} s for `pacejka`. A wall has no slip angle, so the yaw rate follows \
          the steering almost kinematically (the soft wall's time constant `τ = (1−μ)Δt_ref/μ` is \
          only milliseconds at this speed); real tyres must first build a slip angle, which is the \
-         lag and overshoot the bicycle shows. For the same 4 m/s² the wall needs δ = {} rad \
-         against {} rad for `pacejka`. Band (tests): `default` response time < 0.1 s and below \
+         lag the bicycle shows. The steady state differs too: for the same 4 m/s² the wall needs \
+         δ = {} rad against {} rad for `pacejka`, and the wall car's body slip is positive (the \
+         kinematic `l_r ψ̇ / v`) where the tyre car's is negative, as a real car's is at speed \
+         once the rear tyres run a slip angle. Band (tests): `default` response time < 0.1 s and below \
          the bicycle's; `pacejka` response time within ±50 % of the bicycle's.\n",
         verdict((dd.response_time - b_t90).abs() < 0.5 * b_t90),
         f(dd.response_time, 3),
@@ -575,6 +589,14 @@ pub fn iso7401_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "ISO 7401 step steer".into(),
+        summary: format!(
+            "{}: yaw-rate response time `default` {} s, `paper` {} s against {} s (linear bicycle) and {} s (`pacejka`): a wall has no slip-angle lag",
+            verdict((dd.response_time - b_t90).abs() < 0.5 * b_t90),
+            f(dd.response_time, 3),
+            f(pp.response_time, 3),
+            f(b_t90, 3),
+            f(pj.response_time, 3)
+        ),
         markdown: md,
         figures: vec![Figure::new("iso7401-step", 2, vec![p, q])],
     })
@@ -640,7 +662,15 @@ pub struct LaneChange {
     pub trace: Vec<Step>,
 }
 
-pub fn iso3888(ctx: &Ctx, model: Model, dt: Option<f64>) -> Result<LaneChange, String> {
+/// Yaw-rate damping of the second driver model in the lane change (rad per rad/s).
+pub const LANE_YAW_DAMPING: f64 = 0.1;
+
+pub fn iso3888(
+    ctx: &Ctx,
+    model: Model,
+    dt: Option<f64>,
+    yaw_damping: f64,
+) -> Result<LaneChange, String> {
     let scene = ctx.scene("iso3888-lane-change")?;
     let mut run = Run::new(&scene).model(model);
     if let Some(dt) = dt {
@@ -648,6 +678,7 @@ pub fn iso3888(ctx: &Ctx, model: Model, dt: Option<f64>) -> Result<LaneChange, S
     }
     let step = run.scene.dt;
     let mut driver = Follower::new(lane_path(), scene.initial.speed);
+    driver.yaw_damping = yaw_damping;
     let trace = run.drive(|car, _| driver.controls(car, step))?;
     let s = &scene.settings;
     let (hw, hl) = (0.5 * s.chassis_size[0], 0.5 * s.chassis_size[2]);
@@ -699,7 +730,11 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     ];
     let runs: Vec<LaneChange> = models
         .iter()
-        .map(|&m| iso3888(ctx, m, None))
+        .map(|&m| iso3888(ctx, m, None, 0.0))
+        .collect::<Result<_, _>>()?;
+    let damped: Vec<LaneChange> = models
+        .iter()
+        .map(|&m| iso3888(ctx, m, None, LANE_YAW_DAMPING))
         .collect::<Result<_, _>>()?;
     let mut md = String::new();
     let _ = writeln!(
@@ -718,9 +753,12 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     );
     let rows: Vec<Vec<String>> = runs
         .iter()
-        .map(|r| {
+        .map(|r| (r, "plain"))
+        .chain(damped.iter().map(|r| (r, "yaw-damped")))
+        .map(|(r, driver)| {
             vec![
                 format!("`{}`", r.model.name()),
+                driver.into(),
                 r.cones_hit.to_string(),
                 f(r.peak_beta.to_degrees(), 2),
                 f(r.peak_a_y, 2),
@@ -731,6 +769,7 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     md.push_str(&table(
         &[
             "model",
+            "driver",
             "cones struck",
             "peak |β| (°)",
             "peak |a_y| (m/s²)",
@@ -740,20 +779,29 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     let get = |m: Model| runs.iter().find(|r| r.model == m).unwrap();
     let (d, p, pj) = (get(Model::Default), get(Model::Paper), get(Model::Pacejka));
+    let pjd = damped.iter().find(|r| r.model == Model::Pacejka).unwrap();
     let _ = writeln!(
         md,
-        "\n`default` strikes {} cones with a peak body slip angle of {}°, `pacejka` {} cones and \
-         {}°, `paper` {} and {}°. A passenger car driven well passes this test at 80 km/h with a \
-         few degrees of body slip; the imaginary wall {} with that (cones struck ≤ 1, peak |β| < \
-         5°). Its body slip stays smaller than the Pacejka car's because the wall makes no slip \
-         angle. Band (tests): `default` ≤ 1 cone, peak |β| < 5°.\n",
+        "\nWith the plain driver `default` strikes {} cones with a peak body slip angle of {}°, \
+         `paper` {} and {}°, `pacejka` {} cones and {}°. A passenger car driven well passes this \
+         test at 80 km/h with a few degrees of body slip; the imaginary wall {} with that (cones \
+         struck ≤ 1, peak |β| < 5°). Its body slip is smaller than the Pacejka car's and jumps \
+         where the reference line's curvature does (z = 12, 48, 67, 98 m): a wall has no slip \
+         angle, so the body follows the steering kinematically. The Pacejka car lags the \
+         steering, and the same driver overshoots the exit lane with it; with yaw-rate damping \
+         ({} rad per rad/s, \"yaw-damped\") it strikes {} cones. Which car passes depends on \
+         the driver model as much as on the tyre: the cone count is a weak discriminator, the \
+         body slip and the steering lag are the robust differences. Band (tests): `default` with \
+         the plain driver ≤ 1 cone, peak |β| < 5°.\n",
         d.cones_hit,
         f(d.peak_beta.to_degrees(), 2),
-        pj.cones_hit,
-        f(pj.peak_beta.to_degrees(), 2),
         p.cones_hit,
         f(p.peak_beta.to_degrees(), 2),
+        pj.cones_hit,
+        f(pj.peak_beta.to_degrees(), 2),
         verdict(d.cones_hit <= 1 && d.peak_beta.to_degrees() < 5.0),
+        f(LANE_YAW_DAMPING, 2),
+        pjd.cones_hit,
     );
     let mut track = Panel::new("ISO 3888-1: path (x stretched)", "z (m)", "x (m, + left)");
     track.series.push(Series::new(
@@ -769,7 +817,7 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     for (k, r) in runs.iter().enumerate() {
         track.series.push(Series::new(
-            format!("{} ({} cones)", r.model.name(), r.cones_hit),
+            format!("{} ({} cones, plain driver)", r.model.name(), r.cones_hit),
             k,
             Style::Line,
             r.trace
@@ -809,6 +857,14 @@ pub fn iso3888_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "ISO 3888-1 double lane change".into(),
+        summary: format!(
+            "{}: `default` {} cones, peak β {}°; `pacejka` {} cones (plain driver) / {} (yaw-damped)",
+            verdict(d.cones_hit <= 1 && d.peak_beta.to_degrees() < 5.0),
+            d.cones_hit,
+            f(d.peak_beta.to_degrees(), 2),
+            pj.cones_hit,
+            pjd.cones_hit
+        ),
         markdown: md,
         figures: vec![fig],
     })
@@ -825,6 +881,7 @@ pub struct StepSizeRow {
     pub hz: f64,
     pub step_yaw_rate: f64,
     pub step_beta: f64,
+    pub step_beta_after_step: f64,
     pub lane_beta: f64,
     pub lane_cones: usize,
     pub drift_beta: f64,
@@ -841,7 +898,7 @@ pub fn step_size(ctx: &Ctx) -> Result<Vec<StepSizeRow>, String> {
             let (lane_beta, lane_cones) = if ctx.fast {
                 (f64::NAN, 0)
             } else {
-                let l = iso3888(ctx, m, dt)?;
+                let l = iso3888(ctx, m, dt, 0.0)?;
                 (l.peak_beta, l.cones_hit)
             };
             let dr = drift_run(ctx, "fig6b-drift", m, 45.0, 1.0, dt)?;
@@ -850,6 +907,7 @@ pub fn step_size(ctx: &Ctx) -> Result<Vec<StepSizeRow>, String> {
                 hz,
                 step_yaw_rate: st.yaw_rate_ss,
                 step_beta: st.beta_ss,
+                step_beta_after_step: st.beta_ss_after_step,
                 lane_beta,
                 lane_cones,
                 drift_beta: dr.peak_beta,
@@ -941,13 +999,33 @@ pub fn step_size_section(ctx: &Ctx) -> Result<Section, String> {
     let _ = writeln!(
         md,
         "\nThe step-size claim of MODEL.md §3.2 {}: the paper's steady body slip in the step \
-         steer changes by {} % between 60 and 240 Hz, the default's by {} %. The drift, which \
-         runs at the edge of grip, is sensitive to the step in both modes (chaotic: a small \
-         difference early changes when the car spins), so its spread is no measure of the wall. \
-         Band (tests): default step-steer β spread < 1/3 of the paper's, and < 10 %.\n",
+         steer changes by {} % between 60 and 240 Hz, the default's by {} %. The drift shows it \
+         most: the paper's peak body slip moves by {} % across the rates and its final heading \
+         from {}° to {}°, while the default's runs are nearly the same ({} %). The paper's \
+         step-steer spread is small only because μ ≈ 0.63 at 80 km/h keeps the sliding speed \
+         `(1−μ) a_y Δt / μ` at a few cm/s. Body slip must be read against the orientation the \
+         solver used: read after the step, it carries a −ψ̇Δt bias that by itself makes a {} % \
+         fake spread of the default's body slip here (see `Step::beta` in `crates/wallwheel-cli/src/repro/sim.rs`). Band (tests): default step-steer β spread < 1/3 of the paper's, and < 10 %.\n",
         verdict(db < pb / 3.0 && db < 0.1),
         f(100.0 * pb, 1),
         f(100.0 * db, 1),
+        f(100.0 * sp(Model::Paper, |r| r.drift_beta), 0),
+        f(
+            rows.iter()
+                .filter(|r| r.model == Model::Paper)
+                .map(|r| r.drift_heading.to_degrees())
+                .fold(f64::INFINITY, f64::min),
+            0
+        ),
+        f(
+            rows.iter()
+                .filter(|r| r.model == Model::Paper)
+                .map(|r| r.drift_heading.to_degrees())
+                .fold(f64::NEG_INFINITY, f64::max),
+            0
+        ),
+        f(100.0 * sp(Model::Default, |r| r.drift_beta), 1),
+        f(100.0 * sp(Model::Default, |r| r.step_beta_after_step), 1),
     );
     let mut p = Panel::new(
         "step steer: steady body slip against step rate",
@@ -987,6 +1065,14 @@ pub fn step_size_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Step size: 60, 120, 240 Hz".into(),
+        summary: format!(
+            "{}: step-steer β spread `default` {} %, `paper` {} %; drift peak β spread `default` {} %, `paper` {} %",
+            verdict(db < pb / 3.0 && db < 0.1),
+            f(100.0 * db, 1),
+            f(100.0 * pb, 1),
+            f(100.0 * sp(Model::Default, |r| r.drift_beta), 1),
+            f(100.0 * sp(Model::Paper, |r| r.drift_beta), 0)
+        ),
         markdown: md,
         figures: vec![Figure::new("step-size", 2, vec![p, q])],
     })
@@ -1004,6 +1090,21 @@ pub struct Creep {
     pub creep: f64,
     /// v* = (1−μ) g sin θ Δt / μ (m/s).
     pub formula: f64,
+    /// Default mode: the creep g sin θ τ predicted if the wall's μ is evaluated at |v| = g Δt
+    /// (the speed a resting car shows once this step's gravity is added) through eq. 8 and the
+    /// rest-hold blend, τ = (1−μ) Δt_ref / μ (m/s).
+    pub gravity_speed_prediction: f64,
+}
+
+/// See [`Creep::gravity_speed_prediction`].
+pub fn gravity_speed_creep(s: &VehicleSettings, slope: f64, dt: f64) -> f64 {
+    let v = s.gravity * dt;
+    let mut mu = wallwheel::wall::drift_parameter(s.mu_max, s.v_theta, s.mu_min, v);
+    if s.rest_hold && v < s.rest_speed {
+        mu += (1.0 - mu) * (1.0 - v / s.rest_speed);
+    }
+    let tau = (1.0 - mu) * s.dt_ref / mu;
+    s.gravity * slope.sin() * tau
 }
 
 pub fn parking(ctx: &Ctx) -> Result<Vec<Creep>, String> {
@@ -1039,6 +1140,11 @@ pub fn parking(ctx: &Ctx) -> Result<Vec<Creep>, String> {
                     dt,
                     creep,
                     formula: (1.0 - mu) * sc.settings.gravity * deg.to_radians().sin() * dt / mu,
+                    gravity_speed_prediction: gravity_speed_creep(
+                        &sc.settings,
+                        deg.to_radians(),
+                        dt,
+                    ),
                 });
             }
         }
@@ -1084,8 +1190,9 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
                 f(r.slope_deg, 0),
                 format!("{:.3e}", r.creep),
                 format!("{:.3e}", r.formula),
-                if r.model == Model::Paper {
-                    f(r.creep / r.formula, 3)
+                f(r.creep / r.formula, 3),
+                if r.model == Model::Default {
+                    format!("{:.3e}", r.gravity_speed_prediction)
                 } else {
                     "—".into()
                 },
@@ -1100,6 +1207,7 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
             "creep (m/s)",
             "formula v* (m/s)",
             "creep / v*",
+            "default: g sin θ τ at |v| = gΔt (m/s)",
         ],
         &t,
     ));
@@ -1111,6 +1219,10 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
     let halving = parking_halving(&rows, Model::Paper);
     let def: Vec<&Creep> = rows.iter().filter(|r| r.model == Model::Default).collect();
     let def_ratio = def.iter().map(|r| r.creep / r.formula).fold(0.0, f64::max);
+    let pred = def
+        .iter()
+        .map(|r| r.creep / r.gravity_speed_prediction)
+        .fold((f64::INFINITY, 0.0f64), |a, x| (a.0.min(x), a.1.max(x)));
     let def_15 = def
         .iter()
         .find(|r| r.slope_deg == 15.0 && r.dt == scene.dt)
@@ -1128,8 +1240,10 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
          (3.6 m an hour), up to {} × v*. The cause is in the core: the drift parameter and the \
          rest-hold blend are evaluated from |v| after this step's gravity was added, so a car at \
          rest reads |v| ≈ g Δt (0.16 m/s at 60 Hz) and the blend `μ + (1−μ)(1 − |v|/rest_speed)` \
-         stays near 0.97 instead of 1 (with `rest_speed` = 5 the creep drops fivefold; with \
-         `mu_max` = 1 it is about 1e-5 m/s). Bands (tests): paper creep between 0.01 and 0.2 × v*, \
+         stays near 0.97 instead of 1. That hypothesis predicts the default's creep (last column): \
+         measured / predicted is {} to {} at every slope and both steps, including its ∝ Δt scaling \
+         (halving the step divides the creep by {}); with `mu_max` = 1 the wall is rigid and the \
+         creep is far smaller. Bands (tests): paper creep between 0.01 and 0.2 × v*, \
          ratio 60 Hz / 120 Hz in 1.6–2.4; default creep below 0.2 × v* (the present state; \
          the goal is 0).\n",
         f(halving, 2),
@@ -1139,6 +1253,9 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
         verdict(def_15 < 1e-4),
         f(def_15 * 1e3, 2) + " × 10⁻³",
         f(def_ratio, 2),
+        f(pred.0, 2),
+        f(pred.1, 2),
+        f(parking_halving(&rows, Model::Default), 2),
     );
     let mut p = Panel::new("creep speed against slope", "slope θ (°)", "creep (mm/s)");
     let mut k = 0;
@@ -1179,6 +1296,14 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     Ok(Section {
         title: "Parking on slopes".into(),
+        summary: format!(
+            "`paper` creeps ∝ Δt but at {}–{} × the one-wall formula: {}; `default` still creeps ({} mm/s at 15°, 60 Hz): {} (μ evaluated at |v| ≈ gΔt)",
+            f(rmin, 3),
+            f(rmax, 3),
+            verdict(false),
+            f(def_15 * 1e3, 2),
+            verdict(def_15 < 1e-4)
+        ),
         markdown: md,
         figures: vec![Figure::new("parking-slope", 1, vec![p])],
     })

@@ -36,21 +36,27 @@ impl Ctx {
 /// One experiment's part of the report.
 pub struct Section {
     pub title: String,
+    /// One line for the report's summary table: the verdict and its key numbers.
+    pub summary: String,
     pub markdown: String,
     pub figures: Vec<plot::Figure>,
 }
 
 /// A markdown table.
+/// Cells escape `|` (GitHub's tables split on it even inside code spans).
 pub fn table(headers: &[&str], rows: &[Vec<String>]) -> String {
+    let esc = |c: &str| c.replace('|', "\\|");
     let mut s = String::new();
-    let _ = writeln!(s, "| {} |", headers.join(" | "));
+    let h: Vec<String> = headers.iter().map(|c| esc(c)).collect();
+    let _ = writeln!(s, "| {} |", h.join(" | "));
     let _ = writeln!(
         s,
         "|{}|",
         headers.iter().map(|_| "---").collect::<Vec<_>>().join("|")
     );
     for r in rows {
-        let _ = writeln!(s, "| {} |", r.join(" | "));
+        let cells: Vec<String> = r.iter().map(|c| esc(c)).collect();
+        let _ = writeln!(s, "| {} |", cells.join(" | "));
     }
     s
 }
@@ -68,6 +74,15 @@ pub fn f(x: f64, d: usize) -> String {
         format!("{x:.d$}")
     } else {
         "—".into()
+    }
+}
+
+/// "agree" / "do not agree", for verdicts with a plural subject.
+pub fn verdict_plural(ok: bool) -> &'static str {
+    if ok {
+        "**agree**"
+    } else {
+        "**do not agree**"
     }
 }
 
@@ -226,9 +241,15 @@ fn report(sections: &[(usize, Section)]) -> String {
          `front-wheel`. Bands used by the tests (`crates/wallwheel-cli/src/repro/tests.rs`) are \
          given with each section.\n\n",
     );
-    md.push_str("## Contents\n\n");
+    md.push_str("## Summary\n\n| # | experiment | verdict and key numbers |\n|---|---|---|\n");
     for (n, s) in sections {
-        let _ = writeln!(md, "{n}. [{}](#{})", s.title, anchor(n, &s.title));
+        let _ = writeln!(
+            md,
+            "| {n} | [{}](#{}) | {} |",
+            s.title,
+            anchor(n, &s.title),
+            s.summary.replace('|', "\\|")
+        );
     }
     md.push('\n');
     for (n, s) in sections {

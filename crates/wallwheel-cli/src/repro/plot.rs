@@ -14,7 +14,10 @@ use std::sync::OnceLock;
 pub enum Style {
     Line,
     Dashed,
+    /// Small dots (skid marks).
     Points,
+    /// Larger dots (cones).
+    Marks,
     LinePoints,
 }
 
@@ -251,9 +254,12 @@ fn draw<DB: DrawingBackend>(
                         color.stroke_width(2),
                     ))
                     .map_err(e)?,
-                Style::Points => chart
-                    .draw_series(pts.iter().map(|&p| Circle::new(p, 1, color.filled())))
-                    .map_err(e)?,
+                Style::Points | Style::Marks => {
+                    let r = if s.style == Style::Marks { 4 } else { 1 };
+                    chart
+                        .draw_series(pts.iter().map(|&p| Circle::new(p, r, color.filled())))
+                        .map_err(e)?
+                }
             };
             if !s.label.is_empty() {
                 anno.label(s.label.as_str()).legend(move |(x, y)| {

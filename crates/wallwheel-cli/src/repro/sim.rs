@@ -273,13 +273,17 @@ impl Path for Polyline {
     }
 }
 
-/// Path following at the front axle: curvature feed-forward `atan(L κ)`, plus heading error,
-/// plus a Stanley term `atan(k e / v)`, plus a slow integral of the error.
+/// Path following at the front axle: curvature feed-forward `atan(L κ)`, plus heading error
+/// (path heading minus the velocity's course, so a sliding car is caught), plus a Stanley term
+/// `atan(k e / v)`, plus a slow integral of the error, optionally minus yaw-rate damping.
 #[derive(Clone, Debug)]
 pub struct Follower<P: Path> {
     pub path: P,
     pub speed: SpeedHold,
+    /// Stanley cross-track gain (1/s).
     pub gain: f64,
+    /// Steering against the yaw rate's excess over the path's `v κ` (rad per rad/s); 0: none.
+    pub yaw_damping: f64,
     integral: f64,
 }
 
@@ -289,6 +293,7 @@ impl<P: Path> Follower<P> {
             path,
             speed: SpeedHold::new(speed),
             gain: 1.0,
+            yaw_damping: 0.0,
             integral: 0.0,
         }
     }
@@ -311,7 +316,8 @@ impl<P: Path> Follower<P> {
         self.integral = (self.integral + e * dt).clamp(-2.0, 2.0);
         let steer = (s.wheelbase() * kappa).atan() + wrap(path_heading - course)
             - (self.gain * e / v_fwd).atan()
-            - 0.05 * self.integral;
+            - 0.05 * self.integral
+            - self.yaw_damping * (b.angular_velocity_ws.dot(up) - v_fwd * kappa);
         let (throttle, brake) = self.speed.update(v_fwd, dt);
         Controls {
             throttle,

@@ -237,7 +237,7 @@ fn iso7401_response_times() {
 /// ISO 3888-1: the default car passes the double lane change at 80 km/h with little body slip.
 #[test]
 fn iso3888_default_passes_the_lane_change() {
-    let l = iso3888(&ctx(), Model::Default, None).unwrap();
+    let l = iso3888(&ctx(), Model::Default, None, 0.0).unwrap();
     assert!(l.cones_hit <= 1, "{} cones", l.cones_hit);
     assert!(
         l.peak_beta.to_degrees() < 5.0,

@@ -742,6 +742,8 @@ pub struct NearZero {
     pub lateral: f64,
     pub lateral_ref: f64,
     pub steps: Vec<Step>,
+    /// The reference (heading, lateral offset) at each step.
+    pub reference: Vec<(f64, f64)>,
 }
 
 /// Run with a constant steering angle and the speed held by a driver model.
@@ -773,11 +775,13 @@ pub fn near_zero(ctx: &Ctx) -> Result<Vec<NearZero>, String> {
             // measured rear-axle speed, and the lateral offset from the heading.
             let (mut psi, mut x) = (0.0, 0.0);
             let mut prev_t = 0.0;
+            let mut reference = Vec::with_capacity(steps.len());
             for s in &steps {
                 let h = s.t - prev_t;
                 prev_t = s.t;
                 psi += s.v_rear * s.steer.tan() / l * h;
                 x += s.speed * psi.sin() * h;
+                reference.push((psi, x));
             }
             out.push(NearZero {
                 model: m,
@@ -787,6 +791,7 @@ pub fn near_zero(ctx: &Ctx) -> Result<Vec<NearZero>, String> {
                 lateral: last.x,
                 lateral_ref: x,
                 steps,
+                reference,
             });
         }
     }
@@ -859,8 +864,16 @@ pub fn near_zero_section(ctx: &Ctx) -> Result<Section, String> {
         f(100.0 * worst, 2),
         if straight_ok { "|ψ| < 1e-9 rad, |x| < 1e-6 m" } else { "**not**: see the table" }
     );
-    let mut head = Panel::new("heading at δ = 1e-3 rad", "t (s)", "heading (mrad)");
-    let mut lat = Panel::new("lateral offset at δ = 1e-4 rad", "t (s)", "x (m, + left)");
+    let mut head = Panel::new(
+        "heading error at δ = 1e-3 rad",
+        "t (s)",
+        "(ψ − ψ_bicycle) / ψ_bicycle (%)",
+    );
+    let mut lat = Panel::new(
+        "lateral offset error at δ = 1e-4 rad",
+        "t (s)",
+        "x − x_bicycle (mm)",
+    );
     for (k, m) in ALL_MODELS.into_iter().enumerate() {
         for n in r.iter().filter(|n| n.model == m) {
             let style = if k % 2 == 0 {
@@ -868,28 +881,30 @@ pub fn near_zero_section(ctx: &Ctx) -> Result<Section, String> {
             } else {
                 Style::Dashed
             };
+            let pairs = n.steps.iter().zip(&n.reference).filter(|(s, _)| s.t > 0.5);
             if n.delta == 1e-3 {
                 head.series.push(Series::new(
                     m.name(),
                     k,
                     style,
-                    n.steps.iter().map(|s| (s.t, 1e3 * s.yaw)).collect(),
+                    pairs
+                        .map(|(s, r)| (s.t, 100.0 * (s.yaw / r.0 - 1.0)))
+                        .collect(),
                 ));
-            }
-            if n.delta == 1e-4 {
+            } else if n.delta == 1e-4 {
                 lat.series.push(Series::new(
                     m.name(),
                     k,
                     style,
-                    n.steps.iter().map(|s| (s.t, s.x)).collect(),
+                    pairs.map(|(s, r)| (s.t, 1e3 * (s.x - r.1))).collect(),
                 ));
             }
         }
     }
     md.push_str(&figure_md(
         "near-zero-steering",
-        "Heading at δ = 10⁻³ rad and lateral offset at δ = 10⁻⁴ rad against time, for every \
-         model. The paper claims near-zero steering is ill-conditioned for the angular-velocity \
+        "Heading error (relative to the kinematic bicycle) at δ = 10⁻³ rad and lateral-offset \
+         error at δ = 10⁻⁴ rad against time, for every model. The paper claims near-zero steering is ill-conditioned for the angular-velocity \
          model (eq. 1: r → ∞).",
     ));
     Ok(Section {

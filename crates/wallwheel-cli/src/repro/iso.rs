@@ -1257,42 +1257,59 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
         f(pred.1, 2),
         f(parking_halving(&rows, Model::Default), 2),
     );
-    let mut p = Panel::new("creep speed against slope", "slope θ (°)", "creep (mm/s)");
+    let mut p = Panel::new(
+        "creep speed against slope (log scale)",
+        "slope θ (°)",
+        "log10 creep (m/s)",
+    );
+    let mut q = Panel::new("creep / one-wall formula v*", "slope θ (°)", "creep / v*");
     let mut k = 0;
     for m in [Model::Paper, Model::Default] {
         for dt in [scene.dt, 0.5 * scene.dt] {
-            let pts: Vec<(f64, f64)> = rows
-                .iter()
-                .filter(|r| r.model == m && r.dt == dt)
-                .map(|r| (r.slope_deg, 1e3 * r.creep))
-                .collect();
+            let sel: Vec<&Creep> = rows.iter().filter(|r| r.model == m && r.dt == dt).collect();
+            let label = format!("{} {} Hz", m.name(), f(1.0 / dt, 0));
+            let log = |x: f64| x.max(1e-12).log10();
             p.series.push(Series::new(
-                format!("{} {} Hz", m.name(), f(1.0 / dt, 0)),
+                &label,
                 k,
                 Style::LinePoints,
-                pts,
+                sel.iter().map(|r| (r.slope_deg, log(r.creep))).collect(),
             ));
-            k += 1;
+            q.series.push(Series::new(
+                &label,
+                k,
+                Style::LinePoints,
+                sel.iter()
+                    .map(|r| (r.slope_deg, r.creep / r.formula))
+                    .collect(),
+            ));
             if m == Model::Paper {
-                let f_pts = rows
-                    .iter()
-                    .filter(|r| r.model == m && r.dt == dt)
-                    .map(|r| (r.slope_deg, 1e3 * r.formula))
-                    .collect();
                 p.series.push(Series::new(
-                    format!("formula {} Hz", f(1.0 / dt, 0)),
-                    6 + (k / 2) % 2,
+                    format!("formula v* {} Hz", f(1.0 / dt, 0)),
+                    k,
                     Style::Dashed,
-                    f_pts,
+                    sel.iter().map(|r| (r.slope_deg, log(r.formula))).collect(),
+                ));
+            } else {
+                p.series.push(Series::new(
+                    format!("g sin θ τ at |v| = gΔt, {} Hz", f(1.0 / dt, 0)),
+                    k,
+                    Style::Dashed,
+                    sel.iter()
+                        .map(|r| (r.slope_deg, log(r.gravity_speed_prediction)))
+                        .collect(),
                 ));
             }
+            k += 1;
         }
     }
     md.push_str(&figure_md(
         "parking-slope",
-        "Creep speed of a car parked across a slope against the slope angle: `paper` at 60 and \
-         120 Hz beside MODEL.md's formula `v* = (1−μ) g sin θ Δt / μ` (dashed), and `default`. \
-         The paper does not discuss parking; the formula is the soft wall's own prediction.",
+        "Creep speed of a car parked across a slope against the slope angle (log scale), at 60 \
+         and 120 Hz: `paper` beside MODEL.md's formula `v* = (1−μ) g sin θ Δt / μ` (dashed), and \
+         `default` beside the creep predicted when μ is evaluated at |v| = gΔt (dashed); and the \
+         creep as a fraction of v*. The paper does not discuss parking; the formula is the soft \
+         wall's own prediction, and MODEL.md asks that the default not creep at all.",
     ));
     Ok(Section {
         title: "Parking on slopes".into(),
@@ -1305,6 +1322,6 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
             verdict(def_15 < 1e-4)
         ),
         markdown: md,
-        figures: vec![Figure::new("parking-slope", 1, vec![p])],
+        figures: vec![Figure::new("parking-slope", 2, vec![p, q])],
     })
 }

@@ -2,7 +2,7 @@
 //! models (near-zero steering, the low-speed turning circle).
 
 use super::plot::{Figure, Panel, Series, Style};
-use super::sim::{mean, Follower, Polyline, Run, SpeedHold, Step};
+use super::sim::{mean, Follower, Polyline, Run, SpeedHold, Step, GAP_TOLERANCE};
 use super::{f, figure_md, table, verdict, verdict_plural, Ctx, Section};
 use std::fmt::Write as _;
 use wallwheel::{Controls, Model};
@@ -21,6 +21,10 @@ pub struct ContactStats {
     pub touchdowns: usize,
     /// Length of skid marks (m): path of sliding contact points.
     pub skid_length: f64,
+    /// Times a wheel's geometric gap rose above [`GAP_TOLERANCE`] after being below it.
+    pub geo_lift_offs: [usize; 4],
+    /// Largest geometric gap of each wheel (m).
+    pub max_gap: [f64; 4],
 }
 
 pub fn contact_stats(steps: &[Step]) -> ContactStats {
@@ -28,6 +32,11 @@ pub fn contact_stats(steps: &[Step]) -> ContactStats {
     let n = steps.len().max(1) as f64;
     for w in 0..4 {
         c.airborne[w] = steps.iter().filter(|s| !s.contact[w]).count() as f64 / n;
+        c.max_gap[w] = steps
+            .iter()
+            .map(|s| s.gap[w])
+            .filter(|g| g.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max);
     }
     for pair in steps.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
@@ -35,6 +44,9 @@ pub fn contact_stats(steps: &[Step]) -> ContactStats {
         for w in 0..4 {
             if a.contact[w] && !b.contact[w] {
                 c.lift_offs[w] += 1;
+            }
+            if a.gap[w] <= GAP_TOLERANCE && b.gap[w] > GAP_TOLERANCE {
+                c.geo_lift_offs[w] += 1;
             }
             if !a.contact[w] && b.contact[w] {
                 downs += 1;
@@ -114,6 +126,12 @@ pub fn beta_deg(steps: &[Step]) -> Vec<(f64, f64)> {
 
 pub struct Fig5 {
     pub runs: Vec<(Model, Vec<Step>, ContactStats)>,
+    /// The paper exactly: paper mode on rigid wheels (eq. 3 ground impulses, no suspension).
+    pub paper_rigid: (Vec<Step>, ContactStats),
+}
+
+fn rigid(s: &mut wallwheel::VehicleSettings) {
+    s.contact = wallwheel::Contact::Rigid;
 }
 
 pub const FIG5_MODELS: [Model; 4] = [
@@ -150,7 +168,17 @@ pub fn fig5(ctx: &Ctx) -> Result<Fig5, String> {
         let c = contact_stats(&steps);
         runs.push((m, steps, c));
     }
-    Ok(Fig5 { runs })
+    let mut driver = Follower::new(fig5_path(FIG5_RADIUS), scene.initial.speed);
+    let dt = scene.dt;
+    let steps = Run::new(&scene)
+        .model(Model::Paper)
+        .settings(rigid)
+        .drive(|car, _| driver.controls(car, dt))?;
+    let c = contact_stats(&steps);
+    Ok(Fig5 {
+        runs,
+        paper_rigid: (steps, c),
+    })
 }
 
 pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
@@ -164,22 +192,36 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
          touch it again, visible in the skid marks, because each wheel is simulated on its own; \
          the kinematic baselines cannot do this.\n\n",
     );
+    let named: Vec<(String, &Vec<Step>, &ContactStats)> = r
+        .runs
+        .iter()
+        .map(|(m, s, c)| (format!("`{}`", m.name()), s, c))
+        .chain(std::iter::once((
+            "`paper`, rigid wheels".to_string(),
+            &r.paper_rigid.0,
+            &r.paper_rigid.1,
+        )))
+        .collect();
     let mut rows = Vec::new();
-    for (m, _, c) in &r.runs {
+    for (name, _, c) in &named {
         rows.push(vec![
-            format!("`{}`", m.name()),
+            name.clone(),
             c.lift_offs.map(|n| n.to_string()).join(" / "),
             c.airborne.map(|a| f(100.0 * a, 1)).join(" / "),
             c.touchdowns.to_string(),
+            c.geo_lift_offs.map(|n| n.to_string()).join(" / "),
+            c.max_gap.map(|g| f(100.0 * g, 1)).join(" / "),
             f(c.skid_length, 1),
         ]);
     }
     md.push_str(&table(
         &[
             "model",
-            "lift-offs FL/FR/RL/RR",
-            "time off the ground (%) FL/FR/RL/RR",
-            "touch-downs",
+            "unloadings FL/FR/RL/RR",
+            "time unloaded (%) FL/FR/RL/RR",
+            "reloadings",
+            "lift-offs, gap > 1 cm",
+            "largest gap (cm)",
             "skid marks (m)",
         ],
         &rows,
@@ -191,34 +233,58 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
             .map_or(0, |x| x.2.lift_offs.iter().sum::<usize>())
     };
     let kin = lifts(Model::AngularVelocity) + lifts(Model::FrontWheel);
-    let _ = writeln!(
+    let geo = |c: &ContactStats| c.geo_lift_offs.iter().sum::<usize>();
+    let gap = |c: &ContactStats| c.max_gap.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let get = |m: Model| &r.runs.iter().find(|x| x.0 == m).unwrap().2;
+    let kin_geo = geo(get(Model::AngularVelocity)) + geo(get(Model::FrontWheel));
+    let ok = geo(&r.paper_rigid.1) > 0 && lifts(Model::Default) > 0 && kin == 0 && kin_geo == 0;
+    let _ =
+        writeln!(
         md,
-        "\nThe imaginary wall {} with the paper's claim: `default` lifts a wheel {} times and \
-         `paper` {} times, and they touch down again; the kinematic baselines lift {} times (they \
-         cannot: every wheel counts as touching wherever there is ground). Band (tests): \
-         `default` ≥ 1 lift-off with a later touch-down, kinematic = 0.\n",
-        verdict(lifts(Model::Default) > 0 && kin == 0),
+        "\nThe paper's claim {}, in two strengths. On the paper's rigid wheels the inner wheels \
+         lift off the ground ({} lift-offs of more than 1 cm, up to {} cm) and touch down again. \
+         On the suspension, `default` and `paper` unload wheels completely ({} and {} times: no \
+         force, so the skid marks break) but the suspension extends and keeps them within {} cm \
+         of the ground: the friction limit (μ_s = 1.2 for the `sport` car) keeps the lateral \
+         acceleration below the roll-over threshold. The kinematic baselines neither unload nor \
+         lift ({} unloadings, {} lift-offs: they cannot). On rigid wheels the load also jumps \
+         between wheels all the time ({} unloadings): four rigid contacts make the load \
+         distribution indeterminate, and the sequential solve settles on different wheels from \
+         step to step. Band (tests): `default` ≥ 1 unloading and reloading, paper on rigid \
+         wheels ≥ 1 lift-off of more than 1 cm, kinematic none of either.\n",
+        verdict(ok),
+        geo(&r.paper_rigid.1),
+        f(100.0 * gap(&r.paper_rigid.1), 1),
         lifts(Model::Default),
         lifts(Model::Paper),
-        kin
+        f(100.0 * gap(get(Model::Default)).max(gap(get(Model::Paper))), 1),
+        kin,
+        kin_geo,
+        r.paper_rigid.1.lift_offs.iter().sum::<usize>(),
     );
     let traj = Figure::new(
         "fig5-trajectory",
         2,
-        r.runs
+        named
             .iter()
             .enumerate()
-            .map(|(k, (m, s, _))| top_down(&format!("{} — top-down, skid marks", m.name()), s, k))
+            .map(|(k, (n, s, _))| {
+                top_down(
+                    &format!("{} — top-down, skid marks", n.replace('`', "")),
+                    s,
+                    k,
+                )
+            })
             .collect(),
     );
     let mut timeline = Figure::new(
         "fig5-contact",
         2,
-        r.runs
+        named
             .iter()
-            .map(|(m, s, _)| {
+            .map(|(n, s, _)| {
                 contact_timeline(
-                    &format!("{} — wheel contact (high = touching)", m.name()),
+                    &format!("{} — wheel contact (high = touching)", n.replace('`', "")),
                     s,
                 )
             })
@@ -233,18 +299,18 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
     ));
     md.push_str(&figure_md(
         "fig5-contact",
-        "Each wheel's ground contact against time (raised = touching). The paper claims that \
-         wheels leave and retouch the ground independently; the two kinematic baselines stay \
+        "Each wheel's ground contact against time (raised = carrying load). The paper claims \
+         that wheels leave and retouch the ground independently; the two kinematic baselines stay \
          raised throughout, because they cannot leave the ground.",
     ));
     Ok(Section {
         title: "Fig. 5 — path control on a banked, sloped track".into(),
         summary: format!(
-            "{}: wheels leave and retouch the ground (`default` {} lift-offs, `paper` {}); kinematic baselines {}",
-            verdict(lifts(Model::Default) > 0 && kin == 0),
+            "{}: rigid wheels (the paper) lift up to {} cm and retouch; on the suspension wheels unload fully (`default` {} times) but stay within {} cm; kinematic baselines never",
+            verdict(ok),
+            f(100.0 * gap(&r.paper_rigid.1), 1),
             lifts(Model::Default),
-            lifts(Model::Paper),
-            kin
+            f(100.0 * gap(get(Model::Default)).max(gap(get(Model::Paper))), 1),
         ),
         markdown: md,
         figures: vec![traj, timeline],
@@ -256,6 +322,8 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
 
 pub struct Fig6a {
     pub runs: Vec<(Model, Vec<Step>, ContactStats)>,
+    /// Paper mode on rigid wheels.
+    pub paper_rigid: (Vec<Step>, ContactStats),
 }
 
 pub fn fig6a(ctx: &Ctx) -> Result<Fig6a, String> {
@@ -270,7 +338,16 @@ pub fn fig6a(ctx: &Ctx) -> Result<Fig6a, String> {
         let c = contact_stats(&steps);
         runs.push((m, steps, c));
     }
-    Ok(Fig6a { runs })
+    let mut run = Run::new(&scene).model(Model::Paper).settings(rigid);
+    if ctx.fast {
+        run = run.duration(5.0);
+    }
+    let steps = run.timeline()?;
+    let c = contact_stats(&steps);
+    Ok(Fig6a {
+        runs,
+        paper_rigid: (steps, c),
+    })
 }
 
 /// Root mean square of f over the steps after t0, about its mean.
@@ -293,7 +370,16 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
          ground realistically and the car jolts.\n\n",
     );
     let mut rows = Vec::new();
-    for (m, s, c) in &r.runs {
+    let named = r
+        .runs
+        .iter()
+        .map(|(m, s, c)| (format!("`{}`", m.name()), s, c))
+        .chain(std::iter::once((
+            "`paper`, rigid wheels".to_string(),
+            &r.paper_rigid.0,
+            &r.paper_rigid.1,
+        )));
+    for (name, s, c) in named {
         let (lo, hi) = s
             .iter()
             .filter(|x| x.t > 1.0)
@@ -301,12 +387,17 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
                 (a.0.min(x.load[0]), a.1.max(x.load[0]))
             });
         rows.push(vec![
-            format!("`{}`", m.name()),
+            name,
             f(rms(s, 1.0, |x| x.pitch).to_degrees(), 3),
             f(rms(s, 1.0, |x| x.roll).to_degrees(), 3),
             format!("{} – {}", f(lo, 0), f(hi, 0)),
             c.lift_offs.map(|n| n.to_string()).join(" / "),
             format!("{} of {}", c.lone_touchdowns, c.touchdowns),
+            c.geo_lift_offs.map(|n| n.to_string()).join(" / "),
+            f(
+                100.0 * c.max_gap.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                1,
+            ),
         ]);
     }
     md.push_str(&table(
@@ -315,8 +406,10 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
             "pitch RMS (°)",
             "roll RMS (°)",
             "FL load range (N)",
-            "lift-offs FL/FR/RL/RR",
-            "touch-downs alone in their step",
+            "unloadings FL/FR/RL/RR",
+            "reloadings alone in their step",
+            "lift-offs, gap > 1 cm",
+            "largest gap (cm)",
         ],
         &rows,
     ));
@@ -338,23 +431,53 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
         md,
         "\nThe imaginary wall {} with the paper's claim: in `default` the front-left load swings \
          between {} and {} N against the kinematic baseline's {}–{} N (its loads are the static \
-         shares), the wheels unload completely and touch down again ({} lift-offs), one at a time \
-         ({} of {} touch-downs alone in their step), and the body rolls and pitches in damped \
-         oscillations. The kinematic baselines cannot jolt: their body snaps to the ground normal \
-         under the centre of mass, which shows as short spikes of pitch and roll while the centre \
-         of mass crosses a bump's flank (hence their larger pitch RMS), not as motion of a sprung \
-         body. Every bump unloads a wheel fully here: the wheels have no mass, and the damper \
+         shares); the wheels unload completely {} times and leave the ground by up to {} cm ({} \
+         lift-offs of more than 1 cm), and they reload one at a time ({} of {} reloadings alone \
+         in their step), while the body rolls and pitches in damped oscillations. The kinematic \
+         baselines cannot jolt: their body snaps to the ground normal under the centre of mass \
+         (short spikes of pitch and roll while the centre of mass crosses a bump's flank, hence \
+         their larger pitch RMS), and while every wheel is reported in contact at its static \
+         load, geometrically the wheels float up to {} cm above the road or sink into the bumps. \
+         Every bump unloads a wheel fully here: the wheels have no mass, and the damper \
          (2800 N·s/m) resists the extension as the ground falls away; a real 6 cm bump at 12 m/s \
-         would unload a wheel, rarely to zero. Band (tests): `default` ≥ 4 lift-offs, ≥ 2 lone \
-         touch-downs, FL load range > 50 % of its static load; kinematic FL load range < 2 %.\n",
+         would unload a wheel, rarely to zero. On rigid wheels (the paper exactly) the loads spike \
+         to {} N at each impact. Band (tests): `default` ≥ 4 unloadings, ≥ 2 lone reloadings, FL \
+         load range > 50 % of its static load; kinematic FL load range < 2 %.\n",
         verdict(lifts >= 4 && dhi - dlo > 0.5 * 2900.0 && khi - klo < 0.02 * khi),
         f(dlo, 0),
         f(dhi, 0),
         f(klo, 0),
         f(khi, 0),
         lifts,
+        f(
+            100.0
+                * d.2
+                    .max_gap
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max),
+            1
+        ),
+        d.2.geo_lift_offs.iter().sum::<usize>(),
         d.2.lone_touchdowns,
-        d.2.touchdowns
+        d.2.touchdowns,
+        f(
+            100.0
+                * k.2
+                    .max_gap
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max),
+            1
+        ),
+        f(
+            r.paper_rigid
+                .0
+                .iter()
+                .map(|x| x.load.iter().copied().fold(0.0, f64::max))
+                .fold(0.0, f64::max),
+            0
+        ),
     );
     let angles = |m: Model, col: usize| {
         let s = &get(m).1;
@@ -403,7 +526,7 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
     Ok(Section {
         title: "Fig. 6a — jolting over a bumpy road".into(),
         summary: format!(
-            "{}: `default` FL load {}–{} N, {} lift-offs, wheels touch down one at a time; kinematic load {}–{} N",
+            "{}: `default` FL load {}–{} N, {} unloadings, wheels reload one at a time; kinematic load {}–{} N",
             verdict(lifts >= 4 && dhi - dlo > 0.5 * 2900.0 && khi - klo < 0.02 * khi),
             f(dlo, 0),
             f(dhi, 0),

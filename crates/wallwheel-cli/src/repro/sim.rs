@@ -1,7 +1,7 @@
 //! Running a scene with a driver in the loop, and the quantities read from each step.
 
 use wallwheel::scenario::Scenario;
-use wallwheel::{euler_angles, Controls, Model, Vehicle, VehicleSettings};
+use wallwheel::{euler_angles, Controls, Ground, Model, Vehicle, VehicleSettings};
 
 /// What one step of a run looked like (world frame, SI units, angles in rad).
 #[derive(Clone, Copy, Debug, Default)]
@@ -34,7 +34,14 @@ pub struct Step {
     pub sliding: [bool; 4],
     /// Contact points x, z (m).
     pub contact_xz: [(f64, f64); 4],
+    /// Geometric gap between each wheel and the ground under its centre (m): distance from the
+    /// wheel centre to the ground's tangent plane there, minus the wheel radius; < 0 means the
+    /// tyre is pressed in; NaN without ground. Filled by [`Run::drive`].
+    pub gap: [f64; 4],
 }
+
+/// Gap tolerance: a wheel more than this above the ground has left it (m).
+pub const GAP_TOLERANCE: f64 = 0.01;
 
 impl Step {
     /// Read the car after a step of `dt` s.
@@ -68,6 +75,7 @@ impl Step {
             load: tl.map(|w| w.load),
             sliding: tl.map(|w| w.sliding),
             contact_xz: tl.map(|w| (w.contact_point_ws.x, w.contact_point_ws.z)),
+            gap: [f64::NAN; 4],
         }
     }
 }
@@ -125,7 +133,15 @@ impl Run {
             let c = driver(&v, t);
             v.step(&s.terrain, &c, s.dt)
                 .map_err(|e| format!("step {k}: {e}"))?;
-            out.push(Step::of(&v, s.dt));
+            let mut st = Step::of(&v, s.dt);
+            let r = v.settings().wheel_radius;
+            for (g, t) in st.gap.iter_mut().zip(v.telemetry()) {
+                let c = t.center_ws;
+                if let Some(gs) = s.terrain.sample(c.x, c.z) {
+                    *g = (c.y - gs.height) * gs.normal_ws.y - r;
+                }
+            }
+            out.push(st);
         }
         Ok(out)
     }

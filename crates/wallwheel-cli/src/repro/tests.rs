@@ -14,8 +14,9 @@ fn ctx() -> Ctx {
     }
 }
 
-/// Fig. 5: on the banked, sloped track an impulse-model wheel leaves the ground and touches
-/// down again; the kinematic baselines never leave it.
+/// Fig. 5: on the banked, sloped track an impulse-model wheel unloads and reloads (default) or
+/// lifts more than 1 cm and touches down again (paper, rigid wheels); the kinematic baselines
+/// do neither.
 #[test]
 fn fig5_wheels_leave_and_retouch_the_ground_only_in_the_impulse_models() {
     let r = fig5(&ctx()).unwrap();
@@ -23,6 +24,7 @@ fn fig5_wheels_leave_and_retouch_the_ground_only_in_the_impulse_models() {
         let lifts: usize = c.lift_offs.iter().sum();
         if m.is_kinematic() {
             assert_eq!(lifts, 0, "{}", m.name());
+            assert_eq!(c.geo_lift_offs.iter().sum::<usize>(), 0, "{}", m.name());
             assert!(c.airborne.iter().all(|a| *a == 0.0), "{}", m.name());
         } else if *m == Model::Default {
             assert!(lifts >= 1, "default: no lift-off");

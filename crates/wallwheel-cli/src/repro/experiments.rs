@@ -248,9 +248,10 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
          of the ground: the friction limit (μ_s = 1.2 for the `sport` car) keeps the lateral \
          acceleration below the roll-over threshold. The kinematic baselines neither unload nor \
          lift ({} unloadings, {} lift-offs: they cannot). On rigid wheels the load also jumps \
-         between wheels all the time ({} unloadings): four rigid contacts make the load \
-         distribution indeterminate, and the sequential solve settles on different wheels from \
-         step to step. Band (tests): `default` ≥ 1 unloading and reloading, paper on rigid \
+         between wheels all the time ({} unloadings), mostly between the diagonal pairs FL+RR and \
+         FR+RL (see the contact figure): four rigid contacts make the load distribution \
+         indeterminate (a wobbling table), and the sequential solve settles on different wheels \
+         from step to step. Band (tests): `default` ≥ 1 unloading and reloading, paper on rigid \
          wheels ≥ 1 lift-off of more than 1 cm, kinematic none of either.\n",
         verdict(ok),
         geo(&r.paper_rigid.1),
@@ -284,7 +285,7 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
             .iter()
             .map(|(n, s, _)| {
                 contact_timeline(
-                    &format!("{} — wheel contact (high = touching)", n.replace('`', "")),
+                    &format!("{} — wheel load > 0 (high)", n.replace('`', "")),
                     s,
                 )
             })

@@ -188,6 +188,40 @@ fn bounds(p: &Panel) -> ((f64, f64), (f64, f64)) {
     (x, y)
 }
 
+/// Split a polyline where it turns back on itself on screen (a turn of more than ~110°):
+/// thick lines are joined with mitres, and a mitre at a near-180° turn (a signal toggling
+/// between two levels within a pixel) draws a long spike past both levels.
+fn split_at_reversals(pts: &[(f64, f64)], px: &[(i32, i32)]) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    let mut cur: Vec<(f64, f64)> = Vec::new();
+    let mut last_dir: Option<(f64, f64)> = None;
+    for (i, &p) in pts.iter().enumerate() {
+        if i > 0 {
+            let d = (
+                (px[i].0 - px[i - 1].0) as f64,
+                (px[i].1 - px[i - 1].1) as f64,
+            );
+            let n = d.0.hypot(d.1);
+            if n > 0.0 {
+                let d = (d.0 / n, d.1 / n);
+                if let Some(l) = last_dir {
+                    if l.0 * d.0 + l.1 * d.1 < -0.35 {
+                        let prev = pts[i - 1];
+                        out.push(std::mem::take(&mut cur));
+                        cur.push(prev);
+                    }
+                }
+                last_dir = Some(d);
+            }
+        }
+        cur.push(p);
+    }
+    if !cur.is_empty() {
+        out.push(cur);
+    }
+    out
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     fig: &Figure,
@@ -243,9 +277,19 @@ fn draw<DB: DrawingBackend>(
                 .collect();
             let legend_color = color;
             let anno = match s.style {
-                Style::Line | Style::LinePoints => chart
-                    .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
-                    .map_err(e)?,
+                Style::Line | Style::LinePoints => {
+                    let px: Vec<(i32, i32)> = pts.iter().map(|p| chart.backend_coord(p)).collect();
+                    let mut parts = split_at_reversals(&pts, &px).into_iter();
+                    let first = parts.next().unwrap_or_default();
+                    for part in parts {
+                        chart
+                            .draw_series(LineSeries::new(part, color.stroke_width(2)))
+                            .map_err(e)?;
+                    }
+                    chart
+                        .draw_series(LineSeries::new(first, color.stroke_width(2)))
+                        .map_err(e)?
+                }
                 Style::Dashed => chart
                     .draw_series(DashedLineSeries::new(
                         pts.clone(),

@@ -335,7 +335,7 @@ pub fn fig6a(ctx: &Ctx) -> Result<Fig6a, String> {
         if ctx.fast {
             run = run.duration(5.0);
         }
-        let steps = run.timeline()?;
+        let steps = constant_steer(&run, 0.0, scene.initial.speed)?;
         let c = contact_stats(&steps);
         runs.push((m, steps, c));
     }
@@ -343,7 +343,7 @@ pub fn fig6a(ctx: &Ctx) -> Result<Fig6a, String> {
     if ctx.fast {
         run = run.duration(5.0);
     }
-    let steps = run.timeline()?;
+    let steps = constant_steer(&run, 0.0, scene.initial.speed)?;
     let c = contact_stats(&steps);
     Ok(Fig6a {
         runs,
@@ -365,7 +365,8 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
     let r = fig6a(ctx)?;
     let mut md = String::new();
     md.push_str(
-        "Scene `scenes/repro/fig6a-bumpy.toml`: the BMW at 12 m/s over smooth 6 cm bumps, 2 m \
+        "Scene `scenes/repro/fig6a-bumpy.toml`: the BMW at 12 m/s (held by a speed controller) \
+         over smooth 6 cm bumps, 2 m \
          long every 7 m, alternately under the left and the right wheel track (every third under \
          both). The paper (Fig. 6a) claims the independently simulated wheels interact with the \
          ground realistically and the car jolts.\n\n",
@@ -516,7 +517,7 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
             d.1.iter().map(|x| (x.t, x.load[w])).collect(),
         ));
     }
-    let contact = contact_timeline("wheel contact, default", &d.1);
+    let contact = contact_timeline("wheel load > 0 (high), default", &d.1);
     let fig = Figure::new("fig6a-jolting", 2, vec![pitch, roll, loads, contact]);
     md.push_str(&figure_md(
         "fig6a-jolting",

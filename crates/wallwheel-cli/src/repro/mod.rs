@@ -241,6 +241,21 @@ fn report(sections: &[(usize, Section)]) -> String {
          `front-wheel`. Bands used by the tests (`crates/wallwheel-cli/src/repro/tests.rs`) are \
          given with each section.\n\n",
     );
+    md.push_str(
+        "**How things are measured.** Body slip angle β: the angle of the centre of mass's \
+         velocity to the heading the solver used in that step (read after a step, the heading \
+         has already turned by ψ̇Δt, a bias of its own; see section 9). A wheel is *loaded* \
+         while its normal impulse is positive (the telemetry's `in_contact`); it has *left the \
+         ground* when its centre is more than 1 cm farther from the ground's tangent plane than \
+         the wheel radius. Driver models (in `crates/wallwheel-cli/src/repro/sim.rs`): a speed \
+         controller (proportional-integral on throttle and brake) and a path follower at the \
+         front axle (curvature feed-forward, heading error to the velocity's course, Stanley \
+         cross-track term, slow integral). Scenes whose controls the repro replaces with a \
+         driver say so in their first lines. Regenerate with \
+         `cargo run --release -p wallwheel-cli -- repro --out docs` (about a second of \
+         simulation; the run is deterministic, so the same commit gives the same report and \
+         figures).\n\n",
+    );
     md.push_str("## Summary\n\n| # | experiment | verdict and key numbers |\n|---|---|---|\n");
     for (n, s) in sections {
         let _ = writeln!(

@@ -440,9 +440,10 @@ pub fn fig6a_section(ctx: &Ctx) -> Result<Section, String> {
          (short spikes of pitch and roll while the centre of mass crosses a bump's flank, hence \
          their larger pitch RMS), and while every wheel is reported in contact at its static \
          load, geometrically the wheels float up to {} cm above the road or sink into the bumps. \
-         Every bump unloads a wheel fully here: the wheels have no mass, and the damper \
-         (2800 N·s/m) resists the extension as the ground falls away; a real 6 cm bump at 12 m/s \
-         would unload a wheel, rarely to zero. On rigid wheels (the paper exactly) the loads spike \
+         Every bump unloads a wheel fully here: the wheels have no mass, so only the spring and \
+         the damper (2800 N·s/m, which also resists the extension) push a wheel back down as \
+         the ground falls away behind a bump; a real wheel's own mass would keep more of it on \
+         the road. On rigid wheels (the paper exactly) the loads spike \
          to {} N at each impact. Band (tests): `default` ≥ 4 unloadings, ≥ 2 lone reloadings, FL \
          load range > 50 % of its static load; kinematic FL load range < 2 %.\n",
         verdict(lifts >= 4 && dhi - dlo > 0.5 * 2900.0 && khi - klo < 0.02 * khi),

@@ -1242,8 +1242,7 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
          rest reads |v| ≈ g Δt (0.16 m/s at 60 Hz) and the blend `μ + (1−μ)(1 − |v|/rest_speed)` \
          stays near 0.97 instead of 1. That hypothesis predicts the default's creep (last column): \
          measured / predicted is {} to {} at every slope and both steps, including its ∝ Δt scaling \
-         (halving the step divides the creep by {}); with `mu_max` = 1 the wall is rigid and the \
-         creep is far smaller. Bands (tests): paper creep between 0.01 and 0.2 × v*, \
+         (halving the step divides the creep by {}). Bands (tests): paper creep between 0.01 and 0.2 × v*, \
          ratio 60 Hz / 120 Hz in 1.6–2.4; default creep below 0.2 × v* (the present state; \
          the goal is 0).\n",
         f(halving, 2),

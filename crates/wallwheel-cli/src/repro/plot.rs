@@ -329,3 +329,28 @@ fn draw<DB: DrawingBackend>(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A signal toggling between two levels within a pixel is drawn as separate pieces, so no
+    /// mitre joins a near-180° turn (the spikes seen in contact timelines); a smooth curve stays
+    /// one piece.
+    #[test]
+    fn polylines_split_where_they_turn_back() {
+        let pts = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (1.0, 0.0), (2.0, 0.0)];
+        let px = [(0, 100), (10, 100), (10, 80), (10, 100), (20, 100)];
+        let parts = split_at_reversals(&pts, &px);
+        assert_eq!(parts.len(), 2, "{parts:?}");
+        assert_eq!(parts.iter().map(|p| p.len()).sum::<usize>(), pts.len() + 1);
+        let smooth: Vec<(f64, f64)> = (0..50)
+            .map(|i| (i as f64, (i as f64 * 0.1).sin()))
+            .collect();
+        let spx: Vec<(i32, i32)> = smooth
+            .iter()
+            .map(|p| ((p.0 * 10.0) as i32, (100.0 - 50.0 * p.1) as i32))
+            .collect();
+        assert_eq!(split_at_reversals(&smooth, &spx).len(), 1);
+    }
+}

@@ -256,6 +256,14 @@ fn report(sections: &[(usize, Section)]) -> String {
          simulation; the run is deterministic, so the same commit gives the same report and \
          figures).\n\n",
     );
+    if sections.len() < EXPERIMENTS.len() {
+        let list: Vec<String> = sections.iter().map(|(n, _)| n.to_string()).collect();
+        let _ = writeln!(
+            md,
+            "**Partial run** (`--only {}`): the other experiments are not in this report.\n",
+            list.join(",")
+        );
+    }
     md.push_str("## Summary\n\n| # | experiment | verdict and key numbers |\n|---|---|---|\n");
     for (n, s) in sections {
         let _ = writeln!(

@@ -3,8 +3,11 @@
 //! ```text
 //! wallwheel run SCENARIO.toml [--out TRAJ.csv] [--summary]
 //! wallwheel hash SCENARIO.toml
+//! wallwheel repro --out DIR [--scenes DIR] [--only N[,N...]]
 //! ```
 //! Bad input exits with code 2 and one line on stderr; an output that cannot be written, 1.
+
+mod repro;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -72,8 +75,18 @@ fn run(args: &[String]) -> Result<(), Failure> {
             println!("{:016x}", r.hash);
             Ok(())
         }
+        Some("repro") => repro::main(&args[1..]).map_err(|(m, code)| {
+            if code == 2 {
+                Failure::Input(m)
+            } else {
+                Failure::Output(m)
+            }
+        }),
         Some("-h" | "--help" | "help") => {
-            println!("{USAGE}");
+            println!(
+                "{USAGE}\n       {}",
+                repro::USAGE.trim_start_matches("usage: ")
+            );
             Ok(())
         }
         Some(other) => Err(usage(&format!("unknown command {other}"))),

@@ -185,8 +185,8 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
     let r = fig5(ctx)?;
     let mut md = String::new();
     md.push_str(
-        "Scene `scenes/repro/fig5-banked.toml`: the `sport` car on a 40 m circular road banked \
-         12° on ground sloping 4°, driven at 20 m/s by a path-following driver model along the \
+        "Scene `scenes/repro/fig5-banked.toml`: the BMW 320i on a 40 m circular road banked \
+         12° on ground sloping 4°, driven at 17 m/s by a path-following driver model along the \
          road's centre line with a weave of 2.5 m, five periods a lap: sharp left and right \
          turns. The paper (Fig. 5) claims that on a sloped track the wheels leave the ground and \
          touch it again, visible in the skid marks, because each wheel is simulated on its own; \
@@ -245,7 +245,7 @@ pub fn fig5_section(ctx: &Ctx) -> Result<Section, String> {
          lift off the ground ({} lift-offs of more than 1 cm, up to {} cm) and touch down again. \
          On the suspension, `default` and `paper` unload wheels completely ({} and {} times: no \
          force, so the skid marks break) but the suspension extends and keeps them within {} cm \
-         of the ground: the friction limit (μ_s = 1.2 for the `sport` car) keeps the lateral \
+         of the ground: the friction limit (μ_s = 1.0 for the BMW) keeps the lateral \
          acceleration below the roll-over threshold. The kinematic baselines neither unload nor \
          lift ({} unloadings, {} lift-offs: they cannot). On rigid wheels the load also jumps \
          between wheels all the time ({} unloadings), mostly between the diagonal pairs FL+RR and \
@@ -608,11 +608,14 @@ pub struct Fig6b {
     pub friction_onset: f64,
 }
 
+/// The `v_theta` of the `mu_max` sweep (m/s): the paper-mode car drifts there.
+pub const FIG6B_V_THETA: f64 = 40.0;
+
 pub fn fig6b(ctx: &Ctx) -> Result<Fig6b, String> {
     let vs: &[f64] = if ctx.fast {
-        &[35.0, 90.0]
+        &[35.0, 38.0, 90.0]
     } else {
-        &[35.0, 45.0, 60.0, 90.0]
+        &[35.0, 38.0, 40.0, 45.0, 60.0]
     };
     let mut v_sweep = Vec::new();
     for m in [Model::Paper, Model::Default] {
@@ -624,7 +627,7 @@ pub fn fig6b(ctx: &Ctx) -> Result<Fig6b, String> {
     let mus: &[f64] = if ctx.fast { &[] } else { &[1.0, 0.8, 0.6] };
     for m in [Model::Paper, Model::Default] {
         for &mu in mus {
-            mu_sweep.push(drift_run(ctx, "fig6b-drift", m, 45.0, mu, None)?);
+            mu_sweep.push(drift_run(ctx, "fig6b-drift", m, FIG6B_V_THETA, mu, None)?);
         }
     }
     let ons: &[f64] = if ctx.fast {
@@ -656,8 +659,8 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
     let mut md = String::new();
     md.push_str(
         "Scene `scenes/repro/fig6b-drift.toml`: the `sport` car from 10 m/s at full throttle, \
-         steering right (−0.1 rad) at 4 s; swept: `v_theta` (eq. 8's speed where the wall is gone) \
-         at `mu_max` = 1, and `mu_max` at `v_theta` = 45 m/s. Scene `scenes/repro/fig6b-onset.toml`: \
+         steering right (−0.03 rad) at 4 s; swept: `v_theta` (eq. 8's speed where the wall is gone) \
+         at `mu_max` = 1, and `mu_max` at `v_theta` = 40 m/s. Scene `scenes/repro/fig6b-onset.toml`: \
          a constant −0.05 rad while accelerating slowly from 5 m/s; drift onset is the speed at which \
          the body slip angle |β| first exceeds 5°. The paper (Fig. 6b, eq. 6–8) claims the soft \
          wall makes the car drift naturally when it is accelerated and steered.\n\n",
@@ -728,6 +731,19 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
         .iter()
         .map(|d| (d.onset_speed / r.friction_onset - 1.0).abs())
         .fold(0.0, f64::max);
+    let paper_runs = r.v_sweep.iter().filter(|d| d.model == Model::Paper).count();
+    let drifting: Vec<f64> = r
+        .v_sweep
+        .iter()
+        .filter(|d| d.model == Model::Paper)
+        .map(|d| d.peak_beta.to_degrees())
+        .filter(|b| (5.0..90.0).contains(b))
+        .collect();
+    let drift_beta = drifting
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, b| {
+            (a.0.min(*b), a.1.max(*b))
+        });
     let _ = writeln!(
         md,
         "\nPaper mode {} with eq. 8: the car drifts once its speed nears `v_theta` (onset within \
@@ -739,8 +755,11 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
          car slides when the tyres saturate, at the speed where `μ_s g` is reached on the \
          circle `L / tan|δ|`, {} m/s, whatever `v_theta` is above it (largest deviation {} %): \
          drift there comes from grip, as in a real car, and `v_theta` only matters below it. \
-         After the full-throttle right steer of Fig. 6b, `paper` drifts through the turn (peak \
-         |β| 10–40°, heading −30° to −80°) much as the paper's figure shows, while the `sport` \
+         After the full-throttle right steer of Fig. 6b, `paper` drifts through the turn in {} \
+         of its {} `v_theta` runs (peak |β| {}–{}°, between the 5° of a drift and the 90° of a \
+         spin) much as the paper's figure shows; below the car's speed at the steer it has no \
+         wall left and goes straight, above it the four walls hold (without a friction limit \
+         they compound: the car turns at several g without sliding). The `sport` \
          car in `default` mode spins (|β| → 180°: power oversteer, the driven rear wheels spend \
          their friction circle on traction); the default drifts under partial throttle, as in \
          the onset scene. \
@@ -751,6 +770,10 @@ pub fn fig6b_section(ctx: &Ctx) -> Result<Section, String> {
         paper_ok.len(),
         f(r.friction_onset, 1),
         f(100.0 * def_err, 1),
+        drifting.len(),
+        paper_runs,
+        f(drift_beta.0, 0),
+        f(drift_beta.1, 0),
     );
     let mut panels = Vec::new();
     for m in [Model::Paper, Model::Default] {

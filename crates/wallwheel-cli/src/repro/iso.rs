@@ -1090,21 +1090,15 @@ pub struct Creep {
     pub creep: f64,
     /// v* = (1−μ) g sin θ Δt / μ (m/s).
     pub formula: f64,
-    /// Default mode: the creep g sin θ τ predicted if the wall's μ is evaluated at |v| = g Δt
-    /// (the speed a resting car shows once this step's gravity is added) through eq. 8 and the
-    /// rest-hold blend, τ = (1−μ) Δt_ref / μ (m/s).
-    pub gravity_speed_prediction: f64,
 }
 
-/// See [`Creep::gravity_speed_prediction`].
-pub fn gravity_speed_creep(s: &VehicleSettings, slope: f64, dt: f64) -> f64 {
-    let v = s.gravity * dt;
-    let mut mu = wallwheel::wall::drift_parameter(s.mu_max, s.v_theta, s.mu_min, v);
-    if s.rest_hold && v < s.rest_speed {
-        mu += (1.0 - mu) * (1.0 - v / s.rest_speed);
+/// A number in scientific notation with one decimal, for prose.
+struct Sci(f64);
+
+impl std::fmt::Display for Sci {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.1e}", self.0)
     }
-    let tau = (1.0 - mu) * s.dt_ref / mu;
-    s.gravity * slope.sin() * tau
 }
 
 pub fn parking(ctx: &Ctx) -> Result<Vec<Creep>, String> {
@@ -1140,11 +1134,6 @@ pub fn parking(ctx: &Ctx) -> Result<Vec<Creep>, String> {
                     dt,
                     creep,
                     formula: (1.0 - mu) * sc.settings.gravity * deg.to_radians().sin() * dt / mu,
-                    gravity_speed_prediction: gravity_speed_creep(
-                        &sc.settings,
-                        deg.to_radians(),
-                        dt,
-                    ),
                 });
             }
         }
@@ -1191,11 +1180,6 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
                 format!("{:.3e}", r.creep),
                 format!("{:.3e}", r.formula),
                 f(r.creep / r.formula, 3),
-                if r.model == Model::Default {
-                    format!("{:.3e}", r.gravity_speed_prediction)
-                } else {
-                    "—".into()
-                },
             ]
         })
         .collect();
@@ -1207,7 +1191,6 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
             "creep (m/s)",
             "formula v* (m/s)",
             "creep / v*",
-            "default: g sin θ τ at |v| = gΔt (m/s)",
         ],
         &t,
     ));
@@ -1219,10 +1202,6 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
     let halving = parking_halving(&rows, Model::Paper);
     let def: Vec<&Creep> = rows.iter().filter(|r| r.model == Model::Default).collect();
     let def_ratio = def.iter().map(|r| r.creep / r.formula).fold(0.0, f64::max);
-    let pred = def
-        .iter()
-        .map(|r| r.creep / r.gravity_speed_prediction)
-        .fold((f64::INFINITY, 0.0f64), |a, x| (a.0.min(x), a.1.max(x)));
     let def_15 = def
         .iter()
         .find(|r| r.slope_deg == 15.0 && r.dt == scene.dt)
@@ -1235,26 +1214,21 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
          the sideways speed per step; paper mode applies four wheel walls one after another, each \
          taking μ of what is left at its wheel, so the car loses far more than μ per step \
          (a residual near (1−μ)² to (1−μ)³ instead of 1−μ). \
-         `default` {} with MODEL.md §3.3 (\"a parked car does not creep\"): the rest hold \
-         reduces the creep about tenfold but does not remove it, {} m/s at 15° and 60 Hz \
-         (3.6 m an hour), up to {} × v*. The cause is in the core: the drift parameter and the \
-         rest-hold blend are evaluated from |v| after this step's gravity was added, so a car at \
-         rest reads |v| ≈ g Δt (0.16 m/s at 60 Hz) and the blend `μ + (1−μ)(1 − |v|/rest_speed)` \
-         stays near 0.97 instead of 1. That hypothesis predicts the default's creep (last column): \
-         measured / predicted is {} to {} at every slope and both steps, including its ∝ Δt scaling \
-         (halving the step divides the creep by {}). Bands (tests): paper creep between 0.01 and 0.2 × v*, \
-         ratio 60 Hz / 120 Hz in 1.6–2.4; default creep below 0.2 × v* (the present state; \
-         the goal is 0).\n",
+         `default` {} with MODEL.md §3.3 (\"a parked car does not creep\"): {} m/s at 15° and \
+         60 Hz, at most {} × v* over the sweep. (This experiment found that an earlier core read \
+         the car's speed for eq. 8 and the rest hold after this step's gravity had been added, so \
+         a car at rest read |v| ≈ g Δt, 0.16 m/s at 60 Hz, and crept 1.0 mm/s at 15°; the core \
+         now reads the speed at the start of the step, and the test \
+         `parked_with_a_soft_wall_does_not_creep` keeps it so.) Bands (tests): paper creep \
+         between 0.01 and 0.2 × v*, ratio 60 Hz / 120 Hz in 1.6–2.4; default creep below \
+         1e-4 m/s.\n",
         f(halving, 2),
         verdict(false),
         f(rmin, 3),
         f(rmax, 3),
         verdict(def_15 < 1e-4),
-        f(def_15 * 1e3, 2) + " × 10⁻³",
-        f(def_ratio, 2),
-        f(pred.0, 2),
-        f(pred.1, 2),
-        f(parking_halving(&rows, Model::Default), 2),
+        Sci(def_15),
+        Sci(def_ratio),
     );
     let mut p = Panel::new(
         "creep speed against slope (log scale)",
@@ -1289,15 +1263,6 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
                     Style::Dashed,
                     sel.iter().map(|r| (r.slope_deg, log(r.formula))).collect(),
                 ));
-            } else {
-                p.series.push(Series::new(
-                    format!("g sin θ τ at |v| = gΔt, {} Hz", f(1.0 / dt, 0)),
-                    k,
-                    Style::Dashed,
-                    sel.iter()
-                        .map(|r| (r.slope_deg, log(r.gravity_speed_prediction)))
-                        .collect(),
-                ));
             }
             k += 1;
         }
@@ -1306,18 +1271,17 @@ pub fn parking_section(ctx: &Ctx) -> Result<Section, String> {
         "parking-slope",
         "Creep speed of a car parked across a slope against the slope angle (log scale), at 60 \
          and 120 Hz: `paper` beside MODEL.md's formula `v* = (1−μ) g sin θ Δt / μ` (dashed), and \
-         `default` beside the creep predicted when μ is evaluated at |v| = gΔt (dashed); and the \
-         creep as a fraction of v*. The paper does not discuss parking; the formula is the soft \
+         `default`; and the creep as a fraction of v*. The paper does not discuss parking; the formula is the soft \
          wall's own prediction, and MODEL.md asks that the default not creep at all.",
     ));
     Ok(Section {
         title: "Parking on slopes".into(),
         summary: format!(
-            "`paper` creeps ∝ Δt but at {}–{} × the one-wall formula: {}; `default` still creeps ({} mm/s at 15°, 60 Hz): {} (μ evaluated at |v| ≈ gΔt)",
+            "`paper` creeps ∝ Δt but at {}–{} × the one-wall formula: {}; `default` holds ({:.1e} m/s at 15°, 60 Hz): {}",
             f(rmin, 3),
             f(rmax, 3),
             verdict(false),
-            f(def_15 * 1e3, 2),
+            def_15,
             verdict(def_15 < 1e-4)
         ),
         markdown: md,

@@ -103,6 +103,18 @@ fn fig6b_drift_onset_follows_v_theta_in_paper_mode_and_grip_in_default() {
         .unwrap();
     let heading = p35.steps.last().unwrap().yaw.abs();
     assert!(heading < 0.1, "paper at v_theta 35 turned {heading} rad");
+    // Fig. 6b itself: just above the speed at the steer, the paper's soft wall drifts: the body
+    // slip passes 5° but the car does not spin (90°).
+    let p38 = r
+        .v_sweep
+        .iter()
+        .find(|d| d.model == Model::Paper && d.v_theta == 38.0)
+        .unwrap();
+    let beta = p38.peak_beta.to_degrees();
+    assert!(
+        (5.0..90.0).contains(&beta),
+        "paper at v_theta 38: peak slip {beta}°"
+    );
 }
 
 /// Near-zero steering: every model follows the kinematic bicycle's heading within 5 % at
@@ -281,10 +293,11 @@ fn parking_creep_bands() {
                 1.0 / r.dt
             ),
             _ => assert!(
-                ratio < 0.2,
-                "default {}° {} Hz: {ratio}",
+                r.creep < 1e-4,
+                "default {}° {} Hz: creep {} m/s",
                 r.slope_deg,
-                1.0 / r.dt
+                1.0 / r.dt,
+                r.creep
             ),
         }
     }

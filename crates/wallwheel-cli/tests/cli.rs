@@ -32,6 +32,11 @@ fn run(args: &[&str]) -> Output {
     bin().args(args).output().unwrap()
 }
 
+/// One CSV row as numbers.
+fn numbers(row: &str) -> Vec<f64> {
+    row.split(',').map(|c| c.parse().unwrap()).collect()
+}
+
 const HEADER: &str = "t,x,y,z,yaw,pitch,roll,vx,vy,vz,speed,yaw_rate,lat_speed,w0_contact,w0_load,w0_sliding,w1_contact,w1_load,w1_sliding,w2_contact,w2_load,w2_sliding,w3_contact,w3_load,w3_sliding";
 
 /// Every file in scenes/ runs, writes the header and one row of 25 numbers per step, and its
@@ -56,16 +61,11 @@ fn every_scene_runs_and_hashes_consistently() {
         let scenario = wallwheel::scenario::Scenario::load(&scene).unwrap();
         assert_eq!(rows.len() as u64, scenario.steps(), "{s}");
         for r in &rows {
-            let cells: Vec<f64> = r.split(',').map(|c| c.parse().unwrap()).collect();
+            let cells = numbers(r);
             assert_eq!(cells.len(), 25);
             assert!(cells.iter().all(|c| c.is_finite()), "{s}: {r}");
         }
-        let last: Vec<f64> = rows
-            .last()
-            .unwrap()
-            .split(',')
-            .map(|c| c.parse().unwrap())
-            .collect();
+        let last = numbers(rows.last().unwrap());
         // steps = round(duration / dt), so the last row is within half a step of the duration.
         assert!(
             (last[0] - scenario.duration).abs() <= 0.5 * scenario.dt + 1e-9,
@@ -101,13 +101,7 @@ fn csv_columns_follow_the_contract() {
     ]);
     assert!(out.status.success());
     let text = std::fs::read_to_string(&csv).unwrap();
-    let last: Vec<f64> = text
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|c| c.parse().unwrap())
-        .collect();
+    let last = numbers(text.lines().last().unwrap());
     // Heading 90° faces +X.
     assert!(
         last[1] > 5.0 && last[3].abs() < 0.01,

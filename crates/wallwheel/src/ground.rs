@@ -387,6 +387,9 @@ fn grid_count(size: f64, cell: f64) -> Result<usize, HeightfieldError> {
 
 impl Ground for Heightfield {
     fn sample(&self, x: f64, z: f64) -> Option<GroundSample> {
+        if self.nx < 2 || self.nz < 2 {
+            return None;
+        }
         let fx = (x - self.origin_x) / self.cell;
         let fz = (z - self.origin_z) / self.cell;
         let (mx, mz) = ((self.nx - 1) as f64, (self.nz - 1) as f64);
@@ -398,15 +401,18 @@ impl Ground for Heightfield {
         let j = (libm::floor(fz) as usize).min(self.nz - 2);
         let (tx, tz) = (fx - i as f64, fz - j as f64);
         let k = j * self.nx + i;
-        let (h00, h10) = (self.heights[k], self.heights[k + 1]);
-        let (h01, h11) = (self.heights[k + self.nx], self.heights[k + self.nx + 1]);
+        // `get`: a hand-built heightfield whose vectors are shorter than nx·nz has no ground
+        // there rather than panicking.
+        let h = |k: usize| self.heights.get(k).copied();
+        let (h00, h10, h01, h11) = (h(k)?, h(k + 1)?, h(k + self.nx)?, h(k + self.nx + 1)?);
         let a = h00 + (h10 - h00) * tx;
         let b = h01 + (h11 - h01) * tx;
         let height = a + (b - a) * tz;
         let dhdx = ((h10 - h00) * (1.0 - tz) + (h11 - h01) * tz) / self.cell;
         let dhdz = (b - a) / self.cell;
         let normal_ws = Vec3::new(-dhdx, 1.0, -dhdz).normalize_or_zero();
-        let surface = self.surfaces[self.surface_map[j * (self.nx - 1) + i] as usize];
+        let index = *self.surface_map.get(j * (self.nx - 1) + i)?;
+        let surface = *self.surfaces.get(index as usize)?;
         Some(GroundSample {
             height,
             normal_ws,
@@ -459,6 +465,12 @@ mod tests {
         }
         assert!(h.sample(20.5, 0.0).is_none());
         assert!(h.sample(f64::NAN, 0.0).is_none());
+        // A hand-built, inconsistent heightfield has no ground rather than panicking.
+        let mut broken = h.clone();
+        broken.heights.truncate(10);
+        assert!(broken.sample(0.0, 0.0).is_none());
+        broken.nx = 0;
+        assert!(broken.sample(0.0, 0.0).is_none());
     }
 
     #[test]

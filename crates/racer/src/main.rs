@@ -744,12 +744,18 @@ async fn main() {
         }
         if let Some(n) = game.opts.frames {
             if game.frames == n {
-                finish(&game);
+                let written = finish(&game);
                 // Natively the run ends here; a page keeps showing its last state.
                 #[cfg(not(target_arch = "wasm32"))]
-                break;
+                {
+                    if !written {
+                        std::process::exit(1);
+                    }
+                    break;
+                }
                 #[cfg(target_arch = "wasm32")]
                 {
+                    let _ = written;
                     game.frozen = true;
                 }
             }
@@ -781,8 +787,11 @@ fn screen_stats(img: &Image) -> (usize, f64) {
     (distinct, sky as f64 / total.max(1) as f64)
 }
 
-/// End of a `--frames` run: screenshot, report, and the final status line.
-fn finish(game: &Game) {
+/// End of a `--frames` run: screenshot, report, and the final status line. False when a file
+/// could not be written.
+fn finish(game: &Game) -> bool {
+    #[cfg_attr(target_arch = "wasm32", allow(unused_mut))]
+    let mut ok = true;
     let img = get_screen_data();
     let (colors, sky) = screen_stats(&img);
     let mut report = game.report();
@@ -794,18 +803,27 @@ fn finish(game: &Game) {
     #[cfg(not(target_arch = "wasm32"))]
     {
         if let Some(path) = &game.opts.screenshot {
-            img.export_png(path);
+            // macroquad's `export_png` panics on an unwritable path: try the file first.
+            match std::fs::File::create(path) {
+                Ok(_) => img.export_png(path),
+                Err(e) => {
+                    eprintln!("racer: cannot write {path}: {e}");
+                    ok = false;
+                }
+            }
         }
         let me = &game.race.cars[0];
         println!(
             "distance travelled along the track: {:.1} m",
-            me.progress - game.start_progress
+            me.progress - game.start_progress + 0.0 // + 0.0 turns −0 into 0
         );
         if let Some(path) = &game.opts.report {
             if let Err(e) = std::fs::write(path, format!("{report}\n")) {
                 eprintln!("racer: cannot write {path}: {e}");
+                ok = false;
             }
         }
     }
     macroquad::logging::info!("RACER_DONE {}", report);
+    ok
 }

@@ -66,7 +66,13 @@ impl Options {
                             format!("`--frames {v}`: must be a whole number > 0")
                         })?);
                 }
-                "--screenshot" => o.screenshot = Some(value("--screenshot")?),
+                "--screenshot" => {
+                    let v = value("--screenshot")?;
+                    if !v.to_ascii_lowercase().ends_with(".png") {
+                        return Err(format!("`--screenshot {v}`: the file must end in .png"));
+                    }
+                    o.screenshot = Some(v);
+                }
                 "--report" => o.report = Some(value("--report")?),
                 "--opponents" => {
                     let v = value("--opponents")?;
@@ -150,6 +156,7 @@ mod tests {
             "--opponents 9",
             "--model warp",
             "--camera sky",
+            "--screenshot shot.jpg",
             "--overlay x",
             "--fly",
         ] {

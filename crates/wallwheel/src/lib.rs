@@ -35,6 +35,7 @@
 //! ```
 
 pub mod body;
+pub mod fleet;
 pub mod ground;
 mod kinematic;
 pub mod math;
@@ -47,6 +48,7 @@ pub mod vehicle;
 pub mod wall;
 
 pub use body::RigidBody;
+pub use fleet::{Fleet, FleetStepError};
 pub use ground::{Ground, GroundSample, Heightfield, Plane, Surface, SurfaceKind, Terrain};
 pub use math::{Mat3, Quat, Vec3};
 pub use settings::{Contact, Controls, Drive, Model, SettingsError, VehicleSettings};

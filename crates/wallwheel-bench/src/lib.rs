@@ -1,0 +1,200 @@
+//! The benchmark scene of issue 5, shared by every engine: wallwheel (each model), rapier3d's
+//! `DynamicRayCastVehicleController` (feature `rapier`) and Bullet's `btRaycastVehicle` (the C++
+//! harness in `bullet/`, which reproduces the numbers below).
+//!
+//! - ground: flat (the plane y = 0) or a heightfield of gentle hills,
+//!   `y = A sin(2πx/λ) cos(2πz/λ)` with A = [`HILL_HEIGHT`], λ = [`HILL_WAVELENGTH`], sampled every
+//!   [`CELL`] m over the cars' area plus [`MARGIN`];
+//! - N cars on a square grid [`SPACING`] m apart, all facing +Z and at rest: far enough that
+//!   their paths (2 s straight, then a circle) never meet;
+//! - the car: [`wallwheel::VehicleSettings::bench_box`], a 1500 kg box 4.5 × 1.8 × 1.4 m on four
+//!   wheels of radius 0.33 m;
+//! - controls: throttle [`THROTTLE`] all the time, steering 0 then [`STEER`] rad from t = 2 s;
+//! - dt = 1/60 s, [`WARMUP`] steps, then the measured steps (600 unless a budget says fewer).
+
+#[cfg(feature = "rapier")]
+pub mod rapier_peer;
+
+use wallwheel::{
+    Controls, Fleet, Heightfield, Model, Plane, Surface, Terrain, Vehicle, VehicleSettings,
+};
+
+/// Step (s).
+pub const DT: f64 = 1.0 / 60.0;
+/// Warm-up steps before the measured ones.
+pub const WARMUP: usize = 60;
+/// Measured steps.
+pub const STEPS: usize = 600;
+/// Throttle, [0, 1]; with the bench box's 5 kN engine force this is 2.5 kN at the rear wheels.
+pub const THROTTLE: f64 = 0.5;
+/// Steering angle from [`STEER_TIME`] on (rad, + left).
+pub const STEER: f64 = 0.3;
+/// When the steering starts (s after the first warm-up step).
+pub const STEER_TIME: f64 = 2.0;
+/// Distance between neighbouring cars' start points (m).
+pub const SPACING: f64 = 40.0;
+/// Heightfield: hill amplitude (m), wavelength (m), grid cell (m), margin around the cars (m).
+pub const HILL_HEIGHT: f64 = 0.25;
+pub const HILL_WAVELENGTH: f64 = 40.0;
+pub const CELL: f64 = 2.0;
+pub const MARGIN: f64 = 60.0;
+
+/// The two grounds of the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SceneKind {
+    Flat,
+    Heightfield,
+}
+
+impl SceneKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SceneKind::Flat => "flat",
+            SceneKind::Heightfield => "heightfield",
+        }
+    }
+    pub fn from_name(s: &str) -> Option<SceneKind> {
+        match s {
+            "flat" => Some(SceneKind::Flat),
+            "heightfield" | "hf" => Some(SceneKind::Heightfield),
+            _ => None,
+        }
+    }
+}
+
+/// Cars per row of the start grid for N cars.
+pub fn columns(n: usize) -> usize {
+    let mut c = 1;
+    while c * c < n {
+        c += 1;
+    }
+    c
+}
+
+/// Start point (x, z) of car `i` of `n` (m); the grid is centred on the origin.
+pub fn start(i: usize, n: usize) -> (f64, f64) {
+    let c = columns(n);
+    let half = 0.5 * (c - 1) as f64 * SPACING;
+    (
+        (i % c) as f64 * SPACING - half,
+        (i / c) as f64 * SPACING - half,
+    )
+}
+
+/// Height of the hills (m) at (x, z).
+pub fn hill(x: f64, z: f64) -> f64 {
+    let k = 2.0 * core::f64::consts::PI / HILL_WAVELENGTH;
+    HILL_HEIGHT * libm::sin(k * x) * libm::cos(k * z)
+}
+
+/// The heightfield grid for N cars: (vertices per side, origin) with square cells of [`CELL`].
+pub fn grid(n: usize) -> (usize, f64) {
+    let c = columns(n);
+    let size = (c - 1) as f64 * SPACING + 2.0 * MARGIN;
+    let cells = libm::ceil(size / CELL) as usize;
+    (cells + 1, -0.5 * cells as f64 * CELL)
+}
+
+/// The ground for N cars.
+pub fn ground(kind: SceneKind, n: usize) -> Terrain {
+    match kind {
+        SceneKind::Flat => Terrain::Plane(Plane::flat()),
+        SceneKind::Heightfield => {
+            let (v, o) = grid(n);
+            Terrain::Heightfield(
+                Heightfield::from_fn(v, v, CELL, (o, o), hill, |_, _| Surface::ASPHALT)
+                    .expect("benchmark grid within limits"),
+            )
+        }
+    }
+}
+
+/// The controls at step `k` (counted from the first warm-up step).
+pub fn controls(k: usize) -> Controls {
+    Controls {
+        throttle: THROTTLE,
+        steer: if k as f64 * DT >= STEER_TIME - 1e-9 {
+            STEER
+        } else {
+            0.0
+        },
+        ..Default::default()
+    }
+}
+
+/// The wallwheel fleet of the scene: N bench boxes of `model`, placed at rest.
+pub fn fleet(model: Model, ground: &Terrain, n: usize) -> Fleet {
+    let mut f = Fleet::new();
+    for i in 0..n {
+        let mut car = Vehicle::new(VehicleSettings::bench_box(), model).expect("valid preset");
+        let (x, z) = start(i, n);
+        car.place(ground, x, z, 0.0, 0.0)
+            .expect("ground under every car");
+        f.push(car);
+    }
+    f
+}
+
+#[inline(always)]
+fn run_steps(fleet: &mut Fleet, ground: &Terrain, first: usize, steps: usize) {
+    for k in first..first + steps {
+        fleet
+            .step_uniform(ground, &controls(k), DT)
+            .expect("valid benchmark inputs");
+    }
+}
+
+#[inline(always)]
+fn run_steps_serial(fleet: &mut Fleet, ground: &Terrain, first: usize, steps: usize) {
+    let mut c = vec![controls(0); fleet.len()];
+    for k in first..first + steps {
+        c.iter_mut().for_each(|x| *x = controls(k));
+        fleet
+            .step_serial(ground, &c, DT)
+            .expect("valid benchmark inputs");
+    }
+}
+
+/// The warm-up: the steps before the measured ones, kept out of callgrind's count.
+#[inline(never)]
+pub fn warm_up(fleet: &mut Fleet, ground: &Terrain) {
+    run_steps(fleet, ground, 0, WARMUP);
+}
+
+/// Step the fleet `steps` times from step index `first` on the current rayon pool: the measured
+/// loop. Not inlined, so that callgrind counts exactly this (`--toggle-collect=*measured_steps*`).
+#[inline(never)]
+pub fn measured_steps(fleet: &mut Fleet, ground: &Terrain, first: usize, steps: usize) {
+    run_steps(fleet, ground, first, steps);
+}
+
+/// [`warm_up`] with the fleet's serial step.
+#[inline(never)]
+pub fn warm_up_serial(fleet: &mut Fleet, ground: &Terrain) {
+    run_steps_serial(fleet, ground, 0, WARMUP);
+}
+
+/// [`measured_steps`] on the calling thread only (the fleet's serial step, no thread pool).
+#[inline(never)]
+pub fn measured_steps_serial(fleet: &mut Fleet, ground: &Terrain, first: usize, steps: usize) {
+    run_steps_serial(fleet, ground, first, steps);
+}
+
+/// Whether every car is still on the ground's area and upright, and how far the farthest one
+/// went from its start (m): the check that the run was the scene and not a crash.
+pub fn sanity(fleet: &Fleet, n: usize) -> (bool, f64) {
+    let mut ok = true;
+    let mut far: f64 = 0.0;
+    for (i, car) in fleet.vehicles().iter().enumerate() {
+        let b = car.body();
+        let (x, z) = start(i, n);
+        let d = libm::sqrt((b.position_ws.x - x).powi(2) + (b.position_ws.z - z).powi(2));
+        far = far.max(d);
+        let up = b.orientation.rotate(wallwheel::Vec3::Y);
+        ok &= up.y > 0.5 && b.position_ws.y.is_finite();
+    }
+    (ok, far)
+}
+
+/// The models benchmarked: the dynamic ones and the kinematic baselines.
+pub const MODELS: [Model; 5] = Model::ALL;

@@ -1,0 +1,171 @@
+//! The scene in rapier3d: N chassis boxes with a `DynamicRayCastVehicleController` each, one
+//! `PhysicsWorld`, the same ground, car and controls as wallwheel's run (f32, Rapier's default).
+//!
+//! Mapping of the bench box: a 1500 kg cuboid 4.5 × 1.8 × 1.4 m, wheels at (±0.8, 0, ±1.4) m,
+//! radius 0.33 m, suspension rest length 0.32 m; Rapier's suspension stiffness and damping are
+//! per unit chassis mass, so wallwheel's 30 kN/m and 2.8 kN·s/m become 20 and 1.87. Rear-wheel
+//! drive with the same engine force; the front wheels steer.
+
+use crate::*;
+use rapier3d::control::{DynamicRayCastVehicleController, WheelTuning};
+use rapier3d::prelude::*;
+use std::time::Instant;
+
+pub struct RapierScene {
+    world: PhysicsWorld,
+    cars: Vec<DynamicRayCastVehicleController>,
+}
+
+impl RapierScene {
+    pub fn new(scene: SceneKind, n: usize) -> RapierScene {
+        let mut world = PhysicsWorld::new();
+        world.integration_parameters.dt = DT as Real;
+        let (v, o) = grid(n);
+        let size = (v - 1) as f64 * CELL;
+        match scene {
+            SceneKind::Flat => {
+                let h = 0.5 * size as Real;
+                world.insert_collider(
+                    ColliderBuilder::cuboid(h, 0.5, h).translation(Vector::new(0.0, -0.5, 0.0)),
+                    None,
+                );
+            }
+            SceneKind::Heightfield => {
+                // Rows advance along z, columns along x; column-major storage.
+                let mut data = Vec::with_capacity(v * v);
+                for j in 0..v {
+                    for i in 0..v {
+                        data.push(hill(o + j as f64 * CELL, o + i as f64 * CELL) as Real);
+                    }
+                }
+                let heights = Array2::new(v, v, data);
+                let s = size as Real;
+                world.insert_collider(
+                    ColliderBuilder::heightfield(heights, Vector::new(s, 1.0, s)),
+                    None,
+                );
+            }
+        }
+        let s = wallwheel::VehicleSettings::bench_box();
+        let tuning = WheelTuning {
+            suspension_stiffness: (s.suspension_stiffness / s.mass) as Real,
+            suspension_compression: (s.suspension_damping / s.mass) as Real,
+            suspension_damping: (s.suspension_damping / s.mass) as Real,
+            max_suspension_travel: s.suspension_rest_length as Real,
+            max_suspension_force: 50_000.0,
+            ..WheelTuning::default()
+        };
+        let half = [
+            0.5 * s.chassis_size[0] as Real,
+            0.5 * s.chassis_size[1] as Real,
+            0.5 * s.chassis_size[2] as Real,
+        ];
+        let i = s.inertia_vs();
+        let inertia = Vector::new(i.x as Real, i.y as Real, i.z as Real);
+        let mut cars = Vec::with_capacity(n);
+        for i in 0..n {
+            let (x, z) = start(i, n);
+            let y = match scene {
+                SceneKind::Flat => 0.0,
+                SceneKind::Heightfield => hill(x, z),
+            } + 0.55;
+            // Mass and inertia at the body origin (wallwheel's centre of mass), the box 0.2 m
+            // above it as in the bench box; the collider itself is massless.
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(x as Real, y as Real, z as Real))
+                .additional_mass_properties(MassProperties::new(
+                    Vector::ZERO,
+                    s.mass as Real,
+                    inertia,
+                ))
+                .can_sleep(false);
+            let collider = ColliderBuilder::cuboid(half[0], half[1], half[2])
+                .translation(Vector::new(
+                    s.chassis_offset[0] as Real,
+                    s.chassis_offset[1] as Real,
+                    s.chassis_offset[2] as Real,
+                ))
+                .density(0.0);
+            let (handle, _) = world.insert(body, collider);
+            let mut car = DynamicRayCastVehicleController::new(handle);
+            car.index_forward_axis = 2;
+            for (wx, wz) in [(0.8, 1.4), (-0.8, 1.4), (0.8, -1.4), (-0.8, -1.4)] {
+                car.add_wheel(
+                    Vector::new(wx, s.mount_height as Real, wz),
+                    -Vector::Y,
+                    -Vector::X,
+                    s.suspension_rest_length as Real,
+                    s.wheel_radius as Real,
+                    &tuning,
+                );
+            }
+            cars.push(car);
+        }
+        RapierScene { world, cars }
+    }
+
+    /// One step of every car: controls, each controller's update, then the world's step.
+    pub fn step(&mut self, k: usize) {
+        let c = controls(k);
+        let engine =
+            (c.throttle * wallwheel::VehicleSettings::bench_box().engine_force * 0.5) as Real;
+        for car in &mut self.cars {
+            let w = car.wheels_mut();
+            w[0].steering = c.steer as Real;
+            w[1].steering = c.steer as Real;
+            w[2].engine_force = engine;
+            w[3].engine_force = engine;
+            let handle = car.chassis;
+            let q = self.world.broad_phase.as_query_pipeline_mut(
+                self.world.narrow_phase.query_dispatcher(),
+                &mut self.world.bodies,
+                &mut self.world.colliders,
+                QueryFilter::exclude_dynamic().exclude_rigid_body(handle),
+            );
+            car.update_vehicle(DT as Real, q);
+        }
+        self.world.step();
+    }
+
+    /// (all upright, farthest distance from the start (m)).
+    pub fn sanity(&self, n: usize) -> (bool, f64) {
+        let mut ok = true;
+        let mut far: f64 = 0.0;
+        for (i, car) in self.cars.iter().enumerate() {
+            let b = &self.world.bodies[car.chassis];
+            let p = b.translation();
+            let (x, z) = start(i, n);
+            far = far.max(((p.x as f64 - x).powi(2) + (p.z as f64 - z).powi(2)).sqrt());
+            let up = b.rotation() * Vector::Y;
+            ok &= up.y > 0.5 && p.y.is_finite();
+        }
+        (ok, far)
+    }
+}
+
+/// The warm-up, kept out of callgrind's count.
+#[inline(never)]
+pub fn rapier_warm_up(scene: &mut RapierScene) {
+    for k in 0..WARMUP {
+        scene.step(k);
+    }
+}
+
+/// The measured loop, not inlined so that callgrind can count exactly this.
+#[inline(never)]
+pub fn rapier_measured_steps(scene: &mut RapierScene, first: usize, steps: usize) {
+    for k in first..first + steps {
+        scene.step(k);
+    }
+}
+
+/// Warm up, then time the measured steps: (seconds, all upright, farthest car (m)).
+pub fn run(scene: SceneKind, n: usize, steps: usize) -> (f64, bool, f64) {
+    let mut s = RapierScene::new(scene, n);
+    rapier_warm_up(&mut s);
+    let t = Instant::now();
+    rapier_measured_steps(&mut s, WARMUP, steps);
+    let seconds = t.elapsed().as_secs_f64();
+    let (ok, far) = s.sanity(n);
+    (seconds, ok, far)
+}

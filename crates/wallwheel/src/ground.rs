@@ -394,8 +394,9 @@ impl Ground for Heightfield {
         if !(fx >= 0.0 && fz >= 0.0 && fx <= mx && fz <= mz) {
             return None;
         }
-        let i = (libm::floor(fx) as usize).min(self.nx - 2);
-        let j = (libm::floor(fz) as usize).min(self.nz - 2);
+        // fx, fz ≥ 0 here, where truncation is floor: no libm call in the hottest query.
+        let i = (fx as usize).min(self.nx - 2);
+        let j = (fz as usize).min(self.nz - 2);
         let (tx, tz) = (fx - i as f64, fz - j as f64);
         let k = j * self.nx + i;
         let (h00, h10) = (self.heights[k], self.heights[k + 1]);

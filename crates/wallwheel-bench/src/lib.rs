@@ -198,3 +198,52 @@ pub fn sanity(fleet: &Fleet, n: usize) -> (bool, f64) {
 
 /// The models benchmarked: the dynamic ones and the kinematic baselines.
 pub const MODELS: [Model; 5] = Model::ALL;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scene's promise: 16 cars driving the whole run (every model) stay on the ground,
+    /// upright, and never come near each other, so a peer engine with car-car collisions
+    /// simulates the same thing.
+    #[test]
+    fn cars_stay_apart_upright_and_on_the_heightfield() {
+        let n = 16;
+        let g = ground(SceneKind::Heightfield, n);
+        for model in MODELS {
+            let mut f = fleet(model, &g, n);
+            let mut closest = f64::INFINITY;
+            for k in 0..WARMUP + STEPS {
+                f.step_uniform(&g, &controls(k), DT).unwrap();
+                if k % 60 == 0 {
+                    let cars = f.vehicles();
+                    for a in 0..n {
+                        for b in a + 1..n {
+                            let d = cars[a].body().position_ws - cars[b].body().position_ws;
+                            closest = closest.min(libm::sqrt(d.x * d.x + d.z * d.z));
+                        }
+                    }
+                }
+            }
+            let (ok, far) = sanity(&f, n);
+            assert!(ok, "{model:?}: a car left the ground or turned over");
+            assert!(far > 5.0, "{model:?}: the cars did not drive ({far} m)");
+            // Two cars 4.5 m long touch only below ~5 m between centres.
+            assert!(
+                closest > 10.0,
+                "{model:?}: two cars came within {closest} m"
+            );
+        }
+    }
+
+    #[test]
+    fn steering_starts_at_two_seconds_and_the_grid_is_centred() {
+        assert_eq!(controls(119).steer, 0.0);
+        assert_eq!(controls(120).steer, STEER);
+        assert_eq!(columns(256), 16);
+        assert_eq!(columns(257), 17);
+        let (x0, z0) = start(0, 256);
+        let (x1, z1) = start(255, 256);
+        assert_eq!((x0 + x1, z0 + z1), (0.0, 0.0));
+    }
+}

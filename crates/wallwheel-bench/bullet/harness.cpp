@@ -20,7 +20,7 @@
 static const double DT = 1.0 / 60.0;
 static const int WARMUP = 60;
 static const double THROTTLE = 0.5, STEER = 0.3, STEER_TIME = 2.0;
-static const double SPACING = 40.0, HILL_HEIGHT = 0.25, HILL_WAVELENGTH = 40.0, CELL = 2.0, MARGIN = 60.0;
+static const double SPACING = 20.0, HILL_HEIGHT = 0.25, HILL_WAVELENGTH = 40.0, CELL = 2.0, MARGIN = 60.0;
 // VehicleSettings::bench_box().
 static const double MASS = 1500.0, ENGINE_FORCE = 5000.0, WHEEL_RADIUS = 0.33, REST = 0.32;
 static const double STIFFNESS = 30000.0, DAMPING = 2800.0;

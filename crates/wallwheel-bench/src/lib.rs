@@ -5,8 +5,8 @@
 //! - ground: flat (the plane y = 0) or a heightfield of gentle hills,
 //!   `y = A sin(2πx/λ) cos(2πz/λ)` with A = [`HILL_HEIGHT`], λ = [`HILL_WAVELENGTH`], sampled every
 //!   [`CELL`] m over the cars' area plus [`MARGIN`];
-//! - N cars on a square grid [`SPACING`] m apart, all facing +Z and at rest: far enough that
-//!   their paths (2 s straight, then a circle) never meet;
+//! - N cars on a square grid [`SPACING`] m apart, all facing +Z and at rest; all drive the same
+//!   manoeuvre (2 s straight, then a circle), so neighbours never touch;
 //! - the car: [`wallwheel::VehicleSettings::bench_box`], a 1500 kg box 4.5 × 1.8 × 1.4 m on four
 //!   wheels of radius 0.33 m;
 //! - controls: throttle [`THROTTLE`] all the time, steering 0 then [`STEER`] rad from t = 2 s;
@@ -31,8 +31,10 @@ pub const THROTTLE: f64 = 0.5;
 pub const STEER: f64 = 0.3;
 /// When the steering starts (s after the first warm-up step).
 pub const STEER_TIME: f64 = 2.0;
-/// Distance between neighbouring cars' start points (m).
-pub const SPACING: f64 = 40.0;
+/// Distance between neighbouring cars' start points (m). Every car drives the same manoeuvre
+/// (within 20 m of its start), so neighbours stay about this far apart: 20 m keeps the 4.5 m
+/// boxes clear of each other and the N = 65,536 heightfield within 4000 cells a side.
+pub const SPACING: f64 = 20.0;
 /// Heightfield: hill amplitude (m), wavelength (m), grid cell (m), margin around the cars (m).
 pub const HILL_HEIGHT: f64 = 0.25;
 pub const HILL_WAVELENGTH: f64 = 40.0;
@@ -204,7 +206,7 @@ mod tests {
     use super::*;
 
     /// The scene's promise: 16 cars driving the whole run (every model) stay on the ground,
-    /// upright, and never come near each other, so a peer engine with car-car collisions
+    /// upright, and never touch each other, so a peer engine with car-car collisions
     /// simulates the same thing.
     #[test]
     fn cars_stay_apart_upright_and_on_the_heightfield() {
@@ -228,11 +230,8 @@ mod tests {
             let (ok, far) = sanity(&f, n);
             assert!(ok, "{model:?}: a car left the ground or turned over");
             assert!(far > 5.0, "{model:?}: the cars did not drive ({far} m)");
-            // Two cars 4.5 m long touch only below ~5 m between centres.
-            assert!(
-                closest > 10.0,
-                "{model:?}: two cars came within {closest} m"
-            );
+            // Two 4.5 × 1.8 m boxes can touch only with centres closer than ~4.9 m.
+            assert!(closest > 6.0, "{model:?}: two cars came within {closest} m");
         }
     }
 

@@ -6,9 +6,10 @@ cd "$(dirname "$0")/.."
 rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || true
 cargo build --release -q -p wallwheel-cli
 cargo build --release -q -p wallwheel-wasm --target wasm32-unknown-unknown
-wasm=target/wasm32-unknown-unknown/release/wallwheel_wasm.wasm
+target="${CARGO_TARGET_DIR:-target}"
+wasm="$target/wasm32-unknown-unknown/release/wallwheel_wasm.wasm"
 scenes=(scenes/*.toml scenes/repro/*.toml)
-native=$(for s in "${scenes[@]}"; do printf '%s  %s\n' "$(target/release/wallwheel hash "$s")" "$s"; done)
+native=$(for s in "${scenes[@]}"; do printf '%s  %s\n' "$("$target/release/wallwheel" hash "$s")" "$s"; done)
 web=$(node scripts/wasm-hash.mjs "$wasm" "${scenes[@]}")
 if [ "$native" != "$web" ]; then
   echo "native and wasm32 hashes differ:"

@@ -13,7 +13,7 @@
 //! lowest index. [`Fleet::hash`] folds the states in index order.
 //!
 //! **Threads.** With the `rayon` cargo feature, [`Fleet::step`] splits the cars into chunks of
-//! [`CHUNK`] and runs them on the current rayon thread pool (the global pool, or the one a
+//! at most [`CHUNK`] and runs them on the current rayon thread pool (the global pool, or the one a
 //! caller entered with `ThreadPool::install`, which is how the tests pin 1 and 2 threads).
 //! Without the feature, and always in [`Fleet::step_serial`], the cars run in order on the
 //! calling thread.
@@ -26,9 +26,16 @@ use crate::ground::Ground;
 use crate::settings::Controls;
 use crate::vehicle::{StepError, Vehicle, VehicleState, HASH_SEED};
 
-/// Cars per parallel task: large enough that scheduling costs nothing next to the physics
-/// (a car's step is a few microseconds), small enough to balance 2–64 threads at N = 256.
+/// Most cars per parallel task: large enough that scheduling costs nothing next to the physics
+/// (a car's step is a few microseconds). Small fleets get smaller tasks, about four per thread,
+/// so that 16 cars still spread over the cores; the split never changes a result.
 pub const CHUNK: usize = 16;
+
+/// Cars per task for `n` cars on the current rayon pool.
+#[cfg(feature = "rayon")]
+fn chunk(n: usize) -> usize {
+    (n / (4 * rayon::current_num_threads())).clamp(1, CHUNK)
+}
 
 /// Why a fleet step failed: the car of the lowest index whose step was refused, and why.
 #[derive(Clone, Debug, PartialEq)]
@@ -113,11 +120,12 @@ impl Fleet {
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
+            let size = chunk(self.cars.len());
             self.cars
-                .par_chunks_mut(CHUNK)
-                .zip(controls.par_chunks(CHUNK))
+                .par_chunks_mut(size)
+                .zip(controls.par_chunks(size))
                 .enumerate()
-                .map(|(k, (cars, controls))| step_chunk(cars, ground, controls, dt, k * CHUNK))
+                .map(|(k, (cars, controls))| step_chunk(cars, ground, controls, dt, k * size))
                 .reduce(|| Ok(()), first_error)
         }
         #[cfg(not(feature = "rayon"))]
@@ -136,11 +144,12 @@ impl Fleet {
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
+            let size = chunk(self.cars.len());
             self.cars
-                .par_chunks_mut(CHUNK)
+                .par_chunks_mut(size)
                 .enumerate()
                 .map(|(k, cars)| {
-                    step_chunk(cars, ground, core::slice::from_ref(controls), dt, k * CHUNK)
+                    step_chunk(cars, ground, core::slice::from_ref(controls), dt, k * size)
                 })
                 .reduce(|| Ok(()), first_error)
         }
@@ -248,6 +257,29 @@ mod tests {
         f
     }
 
+    fn rayon_pool(threads: usize) -> Pool {
+        Pool(threads)
+    }
+
+    /// Runs closures on a local rayon pool when the feature is on, inline otherwise.
+    struct Pool(#[allow(dead_code)] usize);
+    impl Pool {
+        fn install<R: Send>(&self, f: impl FnOnce() -> R + Send) -> R {
+            #[cfg(feature = "rayon")]
+            {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(self.0)
+                    .build()
+                    .unwrap()
+                    .install(f)
+            }
+            #[cfg(not(feature = "rayon"))]
+            {
+                f()
+            }
+        }
+    }
+
     #[test]
     fn a_fleet_car_follows_the_same_bits_as_the_car_stepped_alone() {
         let ground = Plane::flat();
@@ -285,5 +317,11 @@ mod tests {
         assert_eq!(after[33], before[33]);
         assert_ne!(after[20], before[20]);
         assert!(f.step_uniform(&ground, &Controls::default(), 0.5).is_err());
+        // The index is the fleet's, whatever the chunk the car was stepped in.
+        let pool = rayon_pool(2);
+        let mut controls = vec![Controls::default(); 40];
+        controls[37].brake = f64::NAN;
+        let err = pool.install(|| f.step(&ground, &controls, 1.0 / 60.0).unwrap_err());
+        assert_eq!(err.index, 37);
     }
 }

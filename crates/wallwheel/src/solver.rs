@@ -78,6 +78,7 @@ pub const MAX_PUSHOUT: f64 = 3.0;
 /// separation `sep` (m, negative when penetrating) and accumulated impulse `acc` (N·s, ≥ 0).
 /// A positive separation is speculative: the row only stops the body closing the gap in this
 /// step. Returns the new accumulated impulse.
+#[inline]
 pub fn solve_contact(
     row: &Row,
     body: &mut RigidBody,
@@ -134,6 +135,7 @@ impl Spring {
         }
     }
 
+    #[inline]
     pub fn solve(&self, row: &Row, body: &mut RigidBody, acc: f64) -> f64 {
         let vn = row.velocity(body);
         let delta = -(self.h * vn + self.position_impulse + acc) / (self.h * row.inv_mass + 1.0);

@@ -26,7 +26,8 @@ check() {
     ok(r.finite, "state finite");
     ok(r.screen_colors > 40, `frame has ${r.screen_colors} colours`);
     ok(r.screen_sky_fraction < 0.8, `sky covers ${r.screen_sky_fraction}`);
-    if (what === "autopilot") ok(r.player_progress > -25, `player progress ${r.player_progress} m`);
+    // The grid starts 33 m before the line after a countdown; 7 s of autopilot drive 22.6 m.
+    if (what === "autopilot") ok(r.player_distance > 15, `player drove ${r.player_distance} m along the track`);
     if (what === "keyboard") ok(r.player_max_speed > 5, `Up key drove the car to ${r.player_max_speed} m/s`);
     if (fail.length) process.exit(1);
     console.log(r.hash);

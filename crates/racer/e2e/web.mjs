@@ -98,7 +98,7 @@ try {
     console.log(JSON.stringify(r));
     check(r.finite, "autopilot: state finite");
     check(r.ticks === 2 * frames, `autopilot: ${r.ticks} physics steps = 2 per frame`);
-    check(r.player_progress - auto.start.player_progress > 8, "autopilot: car drove forward");
+    check(r.player_progress - auto.start.player_progress > 15, "autopilot: car drove more than 15 m along the track");
     check(r.screen_colors > 40, `autopilot: frame has ${r.screen_colors} colours`);
     check(r.screen_sky_fraction < 0.8, `autopilot: sky covers ${r.screen_sky_fraction}`);
     if (process.env.EXPECT_HASH)

@@ -12,12 +12,20 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// Every scenario file under scenes/, subfolders included.
 fn scenes() -> Vec<PathBuf> {
-    let mut v: Vec<PathBuf> = std::fs::read_dir(root().join("scenes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|e| e == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let mut v = Vec::new();
+    walk(&root().join("scenes"), &mut v);
     v.sort();
     v
 }
@@ -39,12 +47,12 @@ fn numbers(row: &str) -> Vec<f64> {
 
 const HEADER: &str = "t,x,y,z,yaw,pitch,roll,vx,vy,vz,speed,yaw_rate,lat_speed,w0_contact,w0_load,w0_sliding,w1_contact,w1_load,w1_sliding,w2_contact,w2_load,w2_sliding,w3_contact,w3_load,w3_sliding";
 
-/// Every file in scenes/ runs, writes the header and one row of 25 numbers per step, and its
+/// Every file in scenes/ (and its subfolders) runs, writes the header and one row of 25 numbers per step, and its
 /// summary hash equals what `wallwheel hash` prints (and `hash` prints nothing else).
 #[test]
 fn every_scene_runs_and_hashes_consistently() {
     let scenes = scenes();
-    assert!(scenes.len() >= 5);
+    assert!(scenes.len() >= 20, "{} scenes", scenes.len());
     for scene in scenes {
         let s = scene.to_str().unwrap();
         let csv = tmp("out.csv");

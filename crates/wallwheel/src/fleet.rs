@@ -37,20 +37,49 @@ fn chunk(n: usize) -> usize {
     (n / (4 * rayon::current_num_threads())).clamp(1, CHUNK)
 }
 
-/// Why a fleet step failed: the car of the lowest index whose step was refused, and why.
+/// Why a fleet step failed.
 #[derive(Clone, Debug, PartialEq)]
-pub struct FleetStepError {
-    /// Index of the car in the fleet.
-    pub index: usize,
-    pub error: StepError,
+pub enum FleetStepError {
+    /// `controls` held `got` entries for a fleet of `cars` cars; nothing was stepped.
+    ControlsLength { got: usize, cars: usize },
+    /// The car of the lowest index whose step was refused, and why.
+    Car { index: usize, error: StepError },
+}
+
+impl FleetStepError {
+    /// The index this error is about, for keeping the lowest (a length error comes first).
+    fn order(&self) -> usize {
+        match self {
+            FleetStepError::ControlsLength { .. } => 0,
+            FleetStepError::Car { index, .. } => *index,
+        }
+    }
 }
 
 impl core::fmt::Display for FleetStepError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "car {}: {}", self.index, self.error)
+        match self {
+            FleetStepError::ControlsLength { got, cars } => write!(
+                f,
+                "`controls` has {got} entries: must have one per car ({cars})"
+            ),
+            FleetStepError::Car { index, error } => write!(f, "car {index}: {error}"),
+        }
     }
 }
 impl std::error::Error for FleetStepError {}
+
+/// `Ok` when there is one `Controls` per car.
+fn check_len(controls: &[Controls], cars: usize) -> Result<(), FleetStepError> {
+    if controls.len() == cars {
+        Ok(())
+    } else {
+        Err(FleetStepError::ControlsLength {
+            got: controls.len(),
+            cars,
+        })
+    }
+}
 
 /// Many independent cars stepped together; see the [module documentation](self).
 #[derive(Clone, Debug, Default)]
@@ -103,20 +132,14 @@ impl Fleet {
     /// unchanged ([`Vehicle::step`] checks its inputs before it changes anything) and the error
     /// of the lowest such index is returned. With the `rayon` feature the cars run in parallel on
     /// the current rayon pool, with bit-identical results for any number of threads.
-    ///
-    /// # Panics
-    /// If `controls.len() != self.len()`.
+    /// `controls.len() != self.len()` is an error and steps nothing.
     pub fn step<G: Ground + Sync + ?Sized>(
         &mut self,
         ground: &G,
         controls: &[Controls],
         dt: f64,
     ) -> Result<(), FleetStepError> {
-        assert_eq!(
-            controls.len(),
-            self.cars.len(),
-            "one Controls per car in the fleet"
-        );
+        check_len(controls, self.cars.len())?;
         #[cfg(feature = "rayon")]
         {
             use rayon::prelude::*;
@@ -167,20 +190,13 @@ impl Fleet {
 
     /// [`Fleet::step`] in index order on the calling thread, whatever the features: the
     /// reference that the parallel step must reproduce bit for bit.
-    ///
-    /// # Panics
-    /// If `controls.len() != self.len()`.
     pub fn step_serial<G: Ground + ?Sized>(
         &mut self,
         ground: &G,
         controls: &[Controls],
         dt: f64,
     ) -> Result<(), FleetStepError> {
-        assert_eq!(
-            controls.len(),
-            self.cars.len(),
-            "one Controls per car in the fleet"
-        );
+        check_len(controls, self.cars.len())?;
         step_chunk(&mut self.cars, ground, controls, dt, 0)
     }
 
@@ -218,7 +234,7 @@ fn step_chunk<G: Ground + ?Sized>(
         };
         if let Err(error) = car.step(ground, c, dt) {
             if result.is_ok() {
-                result = Err(FleetStepError {
+                result = Err(FleetStepError::Car {
                     index: base + i,
                     error,
                 });
@@ -235,7 +251,7 @@ fn first_error(
     b: Result<(), FleetStepError>,
 ) -> Result<(), FleetStepError> {
     match (a, b) {
-        (Err(x), Err(y)) => Err(if x.index <= y.index { x } else { y }),
+        (Err(x), Err(y)) => Err(if x.order() <= y.order() { x } else { y }),
         (Err(x), Ok(())) | (Ok(()), Err(x)) => Err(x),
         (Ok(()), Ok(())) => Ok(()),
     }
@@ -302,6 +318,27 @@ mod tests {
         assert_ne!(f.vehicles()[2].state(), f.vehicles()[3].state());
     }
 
+    /// One `Controls` per car: a wrong count is a named error and steps nothing.
+    #[test]
+    fn a_wrong_number_of_controls_is_an_error_not_a_panic() {
+        let ground = Plane::flat();
+        let mut f = fleet(3, &ground);
+        let before = f.states();
+        for n in [0, 2, 4] {
+            let err = f
+                .step(&ground, &vec![Controls::default(); n], 1.0 / 60.0)
+                .unwrap_err();
+            assert_eq!(err, FleetStepError::ControlsLength { got: n, cars: 3 });
+            assert!(err.to_string().contains("one per car"));
+            let err = f.step_serial(&ground, &vec![Controls::default(); n], 1.0 / 60.0);
+            assert_eq!(
+                err.unwrap_err(),
+                FleetStepError::ControlsLength { got: n, cars: 3 }
+            );
+        }
+        assert_eq!(f.states(), before);
+    }
+
     #[test]
     fn a_refused_car_is_reported_by_the_lowest_index_and_left_unchanged() {
         let ground = Plane::flat();
@@ -311,7 +348,10 @@ mod tests {
         controls[21].steer = f64::INFINITY;
         let before = f.states();
         let err = f.step(&ground, &controls, 1.0 / 60.0).unwrap_err();
-        assert_eq!(err.index, 21);
+        assert!(
+            matches!(err, FleetStepError::Car { index: 21, .. }),
+            "{err:?}"
+        );
         let after = f.states();
         assert_eq!(after[21], before[21]);
         assert_eq!(after[33], before[33]);
@@ -322,6 +362,9 @@ mod tests {
         let mut controls = vec![Controls::default(); 40];
         controls[37].brake = f64::NAN;
         let err = pool.install(|| f.step(&ground, &controls, 1.0 / 60.0).unwrap_err());
-        assert_eq!(err.index, 37);
+        assert!(
+            matches!(err, FleetStepError::Car { index: 37, .. }),
+            "{err:?}"
+        );
     }
 }

@@ -418,13 +418,7 @@ impl Game {
         let surface = me.vehicle.telemetry()[0]
             .surface
             .map_or("air".to_string(), |s| format!("{s:?}").to_lowercase());
-        let st = me.vehicle.settings();
-        let mu = wallwheel::wall::drift_parameter(
-            st.mu_max,
-            st.v_theta,
-            st.mu_min,
-            me.vehicle.body().velocity_ws.length(),
-        );
+        let mu = me.vehicle.drift_parameter();
         draw_text(format!("mu {mu:.2}"), 236.0, h - 55.0, 30.0, YELLOW);
         self.wheel_indicators(350.0, h - 90.0);
         let gear = if me.controls.reverse { "R" } else { "D" };

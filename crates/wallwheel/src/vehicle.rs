@@ -738,6 +738,18 @@ impl Vehicle {
     /// default-mode additions.
     fn wall_fraction(&self, speed: f64, dt: f64) -> f64 {
         let s = &self.settings;
+        let mu = self.drift_parameter_at(speed);
+        if self.model != Model::Paper && s.step_invariant {
+            wall::step_invariant_fraction(mu, dt, s.dt_ref)
+        } else {
+            mu
+        }
+    }
+
+    /// The drift parameter at car speed `speed` (m/s): eq. 8 in paper mode; with `mu_min` and
+    /// the rest hold otherwise.
+    fn drift_parameter_at(&self, speed: f64) -> f64 {
+        let s = &self.settings;
         if self.model == Model::Paper {
             return wall::drift_parameter(s.mu_max, s.v_theta, 0.0, speed);
         }
@@ -745,11 +757,15 @@ impl Vehicle {
         if s.rest_hold && speed < s.rest_speed {
             mu += (1.0 - mu) * (1.0 - speed / s.rest_speed);
         }
-        if s.step_invariant {
-            wall::step_invariant_fraction(mu, dt, s.dt_ref)
-        } else {
-            mu
-        }
+        mu
+    }
+
+    /// The drift parameter μ (dimensionless, [0, 1]) that the next step's imaginary walls use
+    /// at the car's present speed: eq. 8 in paper mode; in default mode with `mu_min` and the
+    /// rest hold (before the step-size-invariant conversion). For the models without a wall
+    /// (kinematic, pacejka), the value eq. 8 would give in default mode.
+    pub fn drift_parameter(&self) -> f64 {
+        self.drift_parameter_at(self.state.body.velocity_ws.length())
     }
 
     /// Chassis box corners touching the ground, or close enough to touch it within this step

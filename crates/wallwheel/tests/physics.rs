@@ -523,3 +523,31 @@ fn default_mode_turn_is_step_size_invariant() {
     let (_, p240) = run(Model::Paper, 1.0 / 240.0);
     assert!(p60 / p240 > 1.5, "paper slip 60 Hz {p60} vs 240 Hz {p240}");
 }
+
+/// `Vehicle::drift_parameter` reports eq. 8 as the step uses it: 1 at rest (the rest hold),
+/// μ_max (1 − v/v_θ) while moving, the `mu_min` floor in default mode above v_θ and 0 in paper
+/// mode, which has no floor.
+#[test]
+fn drift_parameter_reports_eq8_as_the_step_uses_it() {
+    let ground = Plane::flat();
+    let s = VehicleSettings {
+        mu_max: 0.9,
+        v_theta: 60.0,
+        mu_min: 0.1,
+        ..VehicleSettings::bmw320i()
+    };
+    for (model, speed, expected) in [
+        (Model::Default, 0.0, 1.0),
+        (Model::Default, 30.0, 0.45),
+        (Model::Default, 70.0, 0.1),
+        (Model::Paper, 30.0, 0.45),
+        (Model::Paper, 70.0, 0.0),
+    ] {
+        let v = car(model, s.clone(), &ground, 0.0, speed);
+        assert!(
+            (v.drift_parameter() - expected).abs() < 1e-12,
+            "{model:?} at {speed} m/s: {}",
+            v.drift_parameter()
+        );
+    }
+}

@@ -738,6 +738,38 @@ enum Kind {
     Whole,
 }
 
+/// One control's value as serde's derive for `Controls` reads it: a number, a switch, or a
+/// whole number (for a key whose default serialises as an integer).
+#[derive(Clone, Copy)]
+enum ControlValue {
+    Number(f64),
+    Switch(bool),
+    Whole(i64),
+}
+
+impl<'de> serde::de::IntoDeserializer<'de, serde::de::value::Error> for ControlValue {
+    type Deserializer = ControlValue;
+    fn into_deserializer(self) -> ControlValue {
+        self
+    }
+}
+
+impl<'de> serde::Deserializer<'de> for ControlValue {
+    type Error = serde::de::value::Error;
+    fn deserialize_any<V: serde::de::Visitor<'de>>(self, v: V) -> Result<V::Value, Self::Error> {
+        match self {
+            ControlValue::Number(x) => v.visit_f64(x),
+            ControlValue::Switch(b) => v.visit_bool(b),
+            ControlValue::Whole(i) => v.visit_i64(i),
+        }
+    }
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+        option unit unit_struct newtype_struct seq tuple tuple_struct map struct enum identifier
+        ignored_any
+    }
+}
+
 /// The library's control keys (from `Controls::default()` serialised) and the reader's buffers.
 struct ControlKeys {
     names: Vec<String>,
@@ -774,23 +806,24 @@ impl ControlKeys {
         }
     }
 
-    fn value(&self, i: usize) -> toml::Value {
+    fn value(&self, i: usize) -> ControlValue {
         let x = self.buf[i];
         match self.kinds[i] {
-            Kind::Switch => toml::Value::Boolean(x != 0.0),
-            Kind::Whole if x.fract() == 0.0 && x.abs() < 9e15 => toml::Value::Integer(x as i64),
-            _ => toml::Value::Float(x),
+            Kind::Switch => ControlValue::Switch(x != 0.0),
+            Kind::Whole if x.fract() == 0.0 && x.abs() < 9e15 => ControlValue::Whole(x as i64),
+            _ => ControlValue::Number(x),
         }
     }
 
-    /// Controls from the given keys: serde's derive for `Controls` over (key, value) pairs.
-    fn build(&self, which: impl Iterator<Item = usize>) -> Result<Controls, toml::de::Error> {
-        let pairs: Vec<(&str, toml::Value)> = which
-            .map(|i| (self.names[i].as_str(), self.value(i)))
-            .collect();
-        Controls::deserialize(
-            serde::de::value::MapDeserializer::<_, toml::de::Error>::new(pairs.into_iter()),
-        )
+    /// Controls from the given keys: serde's derive for `Controls` over (key, value) pairs,
+    /// straight from the buffer (no allocation: this runs every step).
+    fn build(
+        &self,
+        which: impl Iterator<Item = usize>,
+    ) -> Result<Controls, serde::de::value::Error> {
+        Controls::deserialize(serde::de::value::MapDeserializer::new(
+            which.map(|i| (self.names[i].as_str(), self.value(i))),
+        ))
     }
 
     fn read(&mut self, v: &JsValue, field: &str) -> Result<Controls, JsValue> {
@@ -828,8 +861,8 @@ impl ControlKeys {
         self.build(given()).map_err(|e| {
             // Which key: the first that fails alone.
             match given().find(|&i| self.build(std::iter::once(i)).is_err()) {
-                Some(i) => named(&format!("{field}.{}", self.names[i]), e.message()),
-                None => named(field, e.message()),
+                Some(i) => named(&format!("{field}.{}", self.names[i]), &e),
+                None => named(field, &e),
             }
         })
     }

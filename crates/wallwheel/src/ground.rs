@@ -10,6 +10,8 @@
 
 mod cast;
 #[cfg(feature = "mesh-files")]
+mod gltf;
+#[cfg(feature = "mesh-files")]
 pub mod load;
 #[cfg(feature = "mesh")]
 mod mesh;
@@ -555,7 +557,7 @@ impl Heightfield {
         let n = grid_count(size, cell)?;
         let (tb, ts) = (libm::tan(bank), libm::tan(slope));
         let half = 0.5 * width;
-        let across = move |x: f64, z: f64| libm::sqrt(x * x + z * z) - radius;
+        let across = move |x: f64, z: f64| f64::sqrt(x * x + z * z) - radius;
         Heightfield::from_fn(
             n,
             n,

@@ -2,7 +2,10 @@
 //!
 //! Written here rather than taken from a SIMD crate so that every operation has one scalar
 //! evaluation order on every target: the same inputs give bit-identical results natively and on
-//! wasm32. Transcendental functions come from `libm` for the same reason. No fast-math anywhere.
+//! wasm32. Transcendental functions come from `libm` for the same reason. Square roots are the
+//! IEEE 754 operation (`f64::sqrt`: correctly rounded by the standard, so the same bits from
+//! x86's `sqrtsd`, ARM's `fsqrt` and wasm's `f64.sqrt`; libm's on wasm32 is a software one,
+//! a quarter of a step's time there). No fast-math anywhere.
 
 use core::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use serde::{Deserialize, Serialize};
@@ -44,7 +47,7 @@ impl Vec3 {
         self.dot(self)
     }
     pub fn length(self) -> f64 {
-        libm::sqrt(self.length_squared())
+        f64::sqrt(self.length_squared())
     }
     /// Unit vector along `self`, or zero when `self` is (nearly) zero.
     pub fn normalize_or_zero(self) -> Vec3 {
@@ -266,7 +269,7 @@ impl Quat {
         let (m00, m11, m22) = (x.x, y.y, z.z);
         let trace = m00 + m11 + m22;
         let q = if trace > 0.0 {
-            let s = 0.5 / libm::sqrt(trace + 1.0);
+            let s = 0.5 / f64::sqrt(trace + 1.0);
             Quat {
                 w: 0.25 / s,
                 x: (y.z - z.y) * s,
@@ -274,7 +277,7 @@ impl Quat {
                 z: (x.y - y.x) * s,
             }
         } else if m00 > m11 && m00 > m22 {
-            let s = 2.0 * libm::sqrt(1.0 + m00 - m11 - m22);
+            let s = 2.0 * f64::sqrt(1.0 + m00 - m11 - m22);
             Quat {
                 w: (y.z - z.y) / s,
                 x: 0.25 * s,
@@ -282,7 +285,7 @@ impl Quat {
                 z: (z.x + x.z) / s,
             }
         } else if m11 > m22 {
-            let s = 2.0 * libm::sqrt(1.0 + m11 - m00 - m22);
+            let s = 2.0 * f64::sqrt(1.0 + m11 - m00 - m22);
             Quat {
                 w: (z.x - x.z) / s,
                 x: (y.x + x.y) / s,
@@ -290,7 +293,7 @@ impl Quat {
                 z: (z.y + y.z) / s,
             }
         } else {
-            let s = 2.0 * libm::sqrt(1.0 + m22 - m00 - m11);
+            let s = 2.0 * f64::sqrt(1.0 + m22 - m00 - m11);
             Quat {
                 w: (x.y - y.x) / s,
                 x: (z.x + x.z) / s,
@@ -301,7 +304,7 @@ impl Quat {
         q.normalize()
     }
     pub fn length(self) -> f64 {
-        libm::sqrt(self.x * self.x + self.y * self.y + self.z * self.z + self.w * self.w)
+        f64::sqrt(self.x * self.x + self.y * self.y + self.z * self.z + self.w * self.w)
     }
     pub fn normalize(self) -> Quat {
         let l = self.length();

@@ -396,7 +396,7 @@ impl Coupling<'_> {
             for p in 0..i {
                 d -= l[i][p] * l[i][p];
             }
-            l[i][i] = libm::sqrt(d.max(f64::MIN_POSITIVE));
+            l[i][i] = f64::sqrt(d.max(f64::MIN_POSITIVE));
             z[i] = b / l[i][i];
         }
         // Backward substitution: Lᵀ x = z.

@@ -229,7 +229,7 @@ fn edge(cast: &Cast, p0: Vec3, p1: Vec3, limit: f64) -> Option<TriHit> {
         if disc < 0.0 {
             return None;
         }
-        (-qb - libm::sqrt(disc)) / qa
+        (-qb - f64::sqrt(disc)) / qa
     };
     if t.is_nan() || t > limit {
         return None;
@@ -260,7 +260,7 @@ fn corner(cast: &Cast, v: Vec3, limit: f64) -> Option<TriHit> {
         if disc < 0.0 {
             return None;
         }
-        -b - libm::sqrt(disc)
+        -b - f64::sqrt(disc)
     };
     if t.is_nan() || t > limit {
         return None;
@@ -331,7 +331,7 @@ mod tests {
         let cast = Cast::sphere(Vec3::new(-0.3, 2.0, -0.3), -Vec3::Y, 10.0, 0.5);
         let h = triangle(&cast, a, b, c, f64::INFINITY).unwrap();
         assert!((h.point - a).length() < 1e-12);
-        let expected = 2.0 - libm::sqrt(0.25 - 0.18);
+        let expected = 2.0 - f64::sqrt(0.25 - 0.18);
         assert!((h.t - expected).abs() < 1e-12);
         // A ray beside the face misses it.
         let ray = Cast::ray(Vec3::new(1.0, 2.0, -0.3), -Vec3::Y, 10.0);

@@ -163,7 +163,7 @@ fn suspension(s: &VehicleSettings) -> Result<(), SettingsError> {
     }
     let corner = 0.25 * s.body.mass;
     let k = sp.suspension_stiffness;
-    let hz = |k: f64| libm::sqrt(k / corner) / (2.0 * core::f64::consts::PI);
+    let hz = |k: f64| f64::sqrt(k / corner) / (2.0 * core::f64::consts::PI);
     let stiffness = |f: f64| corner * (2.0 * core::f64::consts::PI * f).powi(2);
     let [lo, hi] = SUSPENSION_HZ;
     if !(hz(k) >= lo && hz(k) <= hi) {
@@ -198,7 +198,7 @@ fn suspension(s: &VehicleSettings) -> Result<(), SettingsError> {
             ),
         ));
     }
-    let critical = 2.0 * libm::sqrt(k * corner);
+    let critical = 2.0 * f64::sqrt(k * corner);
     let zeta = sp.suspension_damping / critical;
     if zeta > MAX_DAMPING_RATIO {
         return Err(fail(
@@ -444,7 +444,7 @@ mod tests {
                 let f = i[k] / b[k];
                 assert!((0.5..=2.0).contains(&f), "{name} inertia[{k}] {f}");
             }
-            let hz = libm::sqrt(4.0 * s.suspension.suspension_stiffness / m)
+            let hz = f64::sqrt(4.0 * s.suspension.suspension_stiffness / m)
                 / (2.0 * core::f64::consts::PI);
             assert!((1.0..=3.0).contains(&hz), "{name} {hz} Hz");
             let w = m * STANDARD_GRAVITY;

@@ -170,7 +170,7 @@ const SLIP_SLIDING: f64 = 1.0;
 /// `|(s_long, s_lat)| / max(|v_long|, |ω r|, 1 m/s)` from the contact's slip velocity at the start
 /// of the step (so that it does not change within the solve).
 pub(crate) fn sliding_fall(sliding: f64, s_long: f64, s_lat: f64, v_long: f64, rim: f64) -> f64 {
-    let slip = libm::sqrt(s_long * s_long + s_lat * s_lat)
+    let slip = f64::sqrt(s_long * s_long + s_lat * s_lat)
         / libm::fabs(v_long).max(libm::fabs(rim)).max(1.0);
     let x = ((slip - SLIP_PEAK) / (SLIP_SLIDING - SLIP_PEAK)).clamp(0.0, 1.0);
     1.0 - (1.0 - sliding) * x * x * (3.0 - 2.0 * x)

@@ -54,7 +54,7 @@ fn solve_corners(
         let d1 = -k.t1.mass * k.t1.velocity(body);
         let d2 = -k.t2.mass * k.t2.velocity(body);
         let (mut a1, mut a2) = (t1 + d1, t2 + d2);
-        let m = libm::sqrt(a1 * a1 + a2 * a2);
+        let m = f64::sqrt(a1 * a1 + a2 * a2);
         if m > limit {
             let sc = if m > 0.0 { limit / m } else { 0.0 };
             a1 *= sc;
@@ -271,7 +271,7 @@ pub(crate) fn iterated(
                 dt,
             });
             let room = limit * limit - long * long;
-            let lat_limit = if room > 0.0 { libm::sqrt(room) } else { 0.0 };
+            let lat_limit = if room > 0.0 { f64::sqrt(room) } else { 0.0 };
             lat = clamp(lat, -lat_limit, lat_limit);
             w.lat.apply(body, lat - w.acc.lateral);
             most = most.max(libm::fabs(lat - w.acc.lateral));
@@ -281,7 +281,7 @@ pub(crate) fn iterated(
             if limit.is_finite() && long * long + lat * lat >= SLIDING_SHARE * limit * limit {
                 let sx = w.long.velocity(body) - r * spin[1 + i];
                 let sy = w.lat.velocity(body);
-                let slide = libm::sqrt(sx * sx + sy * sy);
+                let slide = f64::sqrt(sx * sx + sy * sy);
                 if slide > 1e-9 {
                     w.long_share = libm::fabs(sx) / slide;
                 }

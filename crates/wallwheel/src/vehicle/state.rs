@@ -283,7 +283,7 @@ pub(crate) fn write_wheels(
         let load = w.load_impulse();
         let limit = w.friction * load;
         let grip = if limit > 0.0 {
-            libm::sqrt(w.acc.longitudinal * w.acc.longitudinal + w.acc.lateral * w.acc.lateral)
+            f64::sqrt(w.acc.longitudinal * w.acc.longitudinal + w.acc.lateral * w.acc.lateral)
                 / limit
         } else {
             0.0

@@ -435,6 +435,13 @@ pub(super) struct Document {
 /// A node to visit: its index in `nodes`.
 pub(super) type NodeId = usize;
 
+/// A node as the loader uses it.
+pub(super) struct Node<'d> {
+    pub mesh: Option<usize>,
+    pub children: Vec<NodeId>,
+    pub name: Option<&'d str>,
+}
+
 /// A primitive as the loader uses it.
 pub(super) struct Primitive<'d> {
     pub mode: Mode,
@@ -584,7 +591,7 @@ impl Document {
     }
 
     /// Node `n`'s mesh, children, and name.
-    pub fn node(&self, n: NodeId) -> Result<(Option<usize>, Vec<NodeId>, Option<&str>), MeshError> {
+    pub fn node(&self, n: NodeId) -> Result<Node<'_>, MeshError> {
         let node = self.item("nodes", n);
         let at = &format!("nodes[{n}].");
         let mesh = index(node, "mesh", at, self.count("meshes"), "meshes")?;
@@ -594,7 +601,11 @@ impl Document {
             .enumerate()
             .map(|(i, c)| node_ref(c, &format!("{at}children[{i}]"), nodes))
             .collect::<Result<_, _>>()?;
-        Ok((mesh, children, text(node, "name", at)?))
+        Ok(Node {
+            mesh,
+            children,
+            name: text(node, "name", at)?,
+        })
     }
 
     /// Node `n`'s local transform, column-major: its `matrix`, or its translation · rotation ·
@@ -864,11 +875,12 @@ impl Document {
         let mut data = match index(acc, "bufferView", at, views, "bufferViews")? {
             Some(v) => self.elements(v, offset, count, size, at)?,
             None => {
-                // All zeros: as many as a mesh can use, no more (the count is the file's word).
-                let max = 3 * super::Mesh::MAX_TRIANGLES;
-                if count > max {
+                // All zeros: at most as many bytes as the positions of a mesh of the most
+                // triangles (the count is only the file's word).
+                let max = 3 * 12 * super::Mesh::MAX_TRIANGLES;
+                if count.saturating_mul(size) > max {
                     return Err(err(format!(
-                        "{at}count = {count}: an accessor without a buffer view (zeros) holds at most {max}"
+                        "{at}count = {count}: an accessor without a buffer view (zeros) holds at most {max} bytes"
                     )));
                 }
                 vec![0; count * size]

@@ -288,20 +288,20 @@ fn gltf(
                 "glTF: nodes nested more than 64 deep".into(),
             ));
         }
-        let (mesh, children, _) = doc.node(node)?;
-        if let Some(m) = mesh {
+        let node = doc.node(node)?;
+        if let Some(m) = node.mesh {
             count = count.saturating_add(per_mesh[m]);
         }
         check_count(count)?;
-        stack.extend(children.into_iter().map(|c| (c, depth + 1)));
+        stack.extend(node.children.into_iter().map(|c| (c, depth + 1)));
     }
     let mut soup = Soup::default();
     let mut stack: Vec<(usize, [[f64; 4]; 4])> = roots.into_iter().map(|n| (n, IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
         let local = doc.local_matrix(node)?.map(|c| c.map(|v| v as f64));
         let world = mat_mul(&parent, &local);
-        let (mesh, children, node_name) = doc.node(node)?;
-        if let Some(m) = mesh {
+        let node = doc.node(node)?;
+        if let Some(m) = node.mesh {
             let (mesh_name, primitives) = doc.mesh(m)?;
             for p in 0..primitives {
                 let prim = doc.primitive(m, p)?;
@@ -313,7 +313,7 @@ fn gltf(
                     Some(i) => i,
                     None => (0..positions.len() as u32).collect(),
                 };
-                let s = options.surface_for(&[prim.material, mesh_name, node_name]);
+                let s = options.surface_for(&[prim.material, mesh_name, node.name]);
                 let s = soup.surface_index(s)?;
                 let base = soup.vertices.len() as u64;
                 for q in positions {
@@ -349,7 +349,7 @@ fn gltf(
                 }
             }
         }
-        stack.extend(children.into_iter().map(|c| (c, world)));
+        stack.extend(node.children.into_iter().map(|c| (c, world)));
     }
     Ok(soup)
 }
@@ -450,6 +450,36 @@ mod tests {
             msg.contains("primitives[0].indices") && msg.contains("F32"),
             "{msg}"
         );
+    }
+
+    /// The glTF reader on broken files: scenes/meshes/overpass.glb cut at every length, and
+    /// 4000 copies with bytes of its JSON chunk replaced by JSON's punctuation and digits
+    /// (a fixed pseudo-random sequence). Each is a mesh or an error, never a panic; the whole
+    /// file still loads to its 216 triangles.
+    #[test]
+    fn broken_gltf_files_are_errors_not_panics() {
+        let glb = include_bytes!("../../../../scenes/meshes/overpass.glb");
+        assert_eq!(load_gltf(glb).unwrap().triangle_count(), 216);
+        for n in 0..glb.len() {
+            let _ = load_gltf(&glb[..n]);
+        }
+        let json_len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as u64;
+        let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+        let mut next = |n: u64| {
+            seed = seed
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (seed >> 33) % n
+        };
+        const BYTES: &[u8] = b"0123456789-.e\"[]{},: ";
+        for _ in 0..4000 {
+            let mut bytes = glb.to_vec();
+            for _ in 0..1 + next(4) {
+                let at = 20 + next(json_len) as usize;
+                bytes[at] = BYTES[next(BYTES.len() as u64) as usize];
+            }
+            let _ = load_gltf(&bytes);
+        }
     }
 
     #[test]

@@ -36,6 +36,13 @@ const C: f64 = 110.0;
 /// Parameter of the start line: about 100 m after the lower pass (t = π).
 const T_START: f64 = core::f64::consts::PI + 0.44;
 
+/// Distances along the track of the rows of cones (m from the start line): on the level
+/// stretch before the climb to the bridge.
+pub const CONE_ROWS: [f64; 4] = [40.0, 55.0, 70.0, 85.0];
+/// Where the cones of a row stand across the road (m left of the centre line): 1.5 m apart,
+/// so that a car (1.9 m wide) driving through a row always meets one.
+pub const CONE_LATERALS: [f64; 6] = [-3.75, -2.25, -0.75, 0.75, 2.25, 3.75];
+
 /// The embedded mesh file (written by [`glb`], `scripts/gen-tracks.sh`).
 pub const GLB: &[u8] = include_bytes!("../assets/tracks/figure8.glb");
 

@@ -1,27 +1,45 @@
-//! The ghost: the player's best flying lap, replayed from its recorded inputs.
+//! The ghost: the player's best flying lap, replayed from its recording.
 //!
-//! The simulation is deterministic, so a lap is fully described by the car's state when it
-//! began and, for each fixed step, the controls and the external impulses the game applied to
-//! the car (barrier and car contacts, in order). Replaying them on a copy of the car rebuilds the
-//! lap bit for bit, without recording a single pose. A lap in which the car was reset, or its
-//! model or settings changed, is not recorded.
+//! A lap is recorded as the car's state when it began and, for each fixed step, the controls
+//! and the car's pose and velocities after the step ([`Motion`]: where Rapier's contacts and
+//! integration left the chassis, 13 numbers). Replaying a step runs the car's step on the same
+//! state with the same controls (so the wheels' spin, suspension and drivetrain are rebuilt,
+//! bit for bit) and then puts the chassis where the recording says; the replay's whole state is
+//! then the recorded car's, bit for bit, without a Rapier world or the other cars. A lap in
+//! which the car was reset, or its model or settings changed, is not recorded.
 
 use crate::race::Pose;
-use wallwheel::{Controls, Ground, Model, Vec3, Vehicle, VehicleSettings, VehicleState};
+use wallwheel::{Controls, Ground, Model, Quat, Vec3, Vehicle, VehicleSettings, VehicleState};
 
-/// An impulse the game applied to a car: `j_ws` (N·s, world) at `p_ws` (m, world).
+/// A chassis' pose and velocities (world frame): centre of mass (m), orientation, linear
+/// (m/s) and angular (rad/s) velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Impulse {
-    pub j_ws: Vec3,
-    pub p_ws: Vec3,
+pub struct Motion {
+    pub position_ws: Vec3,
+    pub orientation: Quat,
+    pub velocity_ws: Vec3,
+    pub angular_velocity_ws: Vec3,
+}
+
+impl Motion {
+    /// The motion of `car`'s body.
+    pub fn of(car: &Vehicle) -> Motion {
+        let b = car.body();
+        Motion {
+            position_ws: b.position_ws,
+            orientation: b.orientation,
+            velocity_ws: b.velocity_ws,
+            angular_velocity_ws: b.angular_velocity_ws,
+        }
+    }
 }
 
 /// One fixed step of a recorded lap.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct GhostStep {
     pub controls: Controls,
-    /// Applied after the vehicle's step, in this order.
-    pub impulses: Vec<Impulse>,
+    /// The chassis after the step.
+    pub motion: Motion,
 }
 
 /// A recorded lap.
@@ -60,17 +78,22 @@ impl Recording {
         Some(v)
     }
 
-    /// Replay step `k` on `car`. `dt` is the race's fixed step (s).
+    /// Replay step `k` on `car`: its step on `ground` with the step's controls, as the race ran
+    /// it, then the chassis where Rapier left it. `dt` is
+    /// the race's fixed step (s).
     pub fn apply<G: Ground + ?Sized>(&self, k: usize, car: &mut Vehicle, ground: &G, dt: f64) {
         if let Some(step) = self.steps.get(k) {
             if car.step(ground, &step.controls, dt).is_err() {
                 let _ = car.step(ground, &Controls::default(), dt);
             }
-            // Every logged impulse was applied when it was recorded (`collide::push` logs only
-            // those), so it applies again on the same state.
-            for i in &step.impulses {
-                let _ = car.apply_impulse(i.j_ws, i.p_ws);
-            }
+            let m = step.motion;
+            let mut b = *car.body();
+            b.position_ws = m.position_ws;
+            b.orientation = m.orientation;
+            b.velocity_ws = m.velocity_ws;
+            b.angular_velocity_ws = m.angular_velocity_ws;
+            // The race's car took this very body after the step, so it takes it again.
+            let _ = car.set_body(b);
         }
     }
 }

@@ -1,16 +1,17 @@
 //! The race: cars on the circuit, advanced at a fixed step; collisions, laps, standings, resets.
 //!
 //! [`Race::tick`] is the whole simulation step, in order: remember the poses (for interpolated
-//! drawing) → choose each car's controls (player, computer, or held on the grid) → step each
-//! [`Vehicle`] on the terrain → car–barrier and car–car contacts, resolved with impulses
-//! (iterated) → lap progress, timing, finishing → resets of cars that are upside down, stuck out
-//! of bounds or fell off the world. Nothing here reads a clock or the window, so a race is a pure
+//! drawing) → choose each car's controls (player, computer, or held on the grid) → the physics
+//! step ([`World::step`]: each car's wheels on the track's ground, then Rapier's step with
+//! every chassis, barrier and prop, which finds and resolves the contacts and moves the bodies)
+//! → lap progress, timing, finishing → resets of cars that are upside down, stuck out of
+//! bounds or fell off the world. Nothing here reads a clock or the window, so a race is a pure
 //! function of its inputs: the same inputs give the same bits, natively and on wasm.
 
-use crate::collide::{self, Footprint};
 use crate::driver::{forward_speed, Ai, PROFILE_A_BRAKE, PROFILE_A_LAT};
-use crate::ghost::{Ghost, GhostStep, Impulse, Recording};
+use crate::ghost::{Ghost, GhostStep, Motion, Recording};
 use crate::track::{Projection, Track, P2};
+use crate::world::{CarContacts, World};
 use std::sync::Arc;
 use wallwheel::{Controls, Model, Quat, Vec3, Vehicle, VehicleSettings, HASH_SEED};
 
@@ -20,8 +21,6 @@ pub const DT: f64 = 1.0 / 120.0;
 pub const LAPS: u32 = 3;
 /// Time on the grid before the start (s).
 pub const COUNTDOWN: f64 = 3.0;
-/// Contact resolution passes per step.
-const COLLISION_PASSES: usize = 3;
 /// Top speed the computer drivers plan for (m/s).
 const PROFILE_V_MAX: f64 = 55.0;
 
@@ -94,7 +93,7 @@ pub struct Car {
     pub prev_pose: Pose,
     /// The controls of the last step.
     pub controls: Controls,
-    /// Barrier and car hits so far.
+    /// Steps that ended touching a barrier, so far.
     pub hits: u32,
     /// Times put back on the track.
     pub resets: u32,
@@ -124,9 +123,13 @@ impl Car {
 /// Counters for tests and the end-to-end report.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Stats {
+    /// Car-steps that ended touching a barrier.
     pub barrier_contacts: u64,
+    /// Car pairs touching, summed over the steps.
     pub car_contacts: u64,
-    /// Largest penetration of any car into a barrier seen after resolution (m).
+    /// Car–prop pairs touching, summed over the steps.
+    pub prop_contacts: u64,
+    /// Largest penetration of any car into a barrier seen after a step (m).
     pub max_barrier_depth: f64,
 }
 
@@ -152,15 +155,15 @@ pub struct Race {
     /// Record the player's laps for the ghost (on by default; off where no one watches it, as
     /// in training, so a long run holds no recording).
     pub record_ghost: bool,
+    /// The Rapier world: every car's chassis, the barriers, the props.
+    pub world: World,
     profile: Vec<f64>,
-    /// Reused every step, so that a step allocates nothing (once they have grown): car
-    /// positions, the other cars' positions, contacts, impulse logs.
+    /// Reused every step: car positions, the other cars' positions, each car's contacts and
+    /// whether it refused Rapier's pose.
     scratch_positions: Vec<P2>,
     scratch_others: Vec<P2>,
-    scratch_contacts: Vec<collide::Contact>,
-    /// Impulses on the player's car this step (when no lap is recorded), and on the others.
-    scratch_player_log: Vec<Impulse>,
-    scratch_logs: (Vec<Impulse>, Vec<Impulse>),
+    scratch_contacts: Vec<CarContacts>,
+    scratch_refused: Vec<bool>,
 }
 
 const NAMES: [&str; 6] = ["You", "Kang", "Monster", "Pacejka", "Catto", "Bragiel"];
@@ -336,7 +339,9 @@ impl Race {
                 watchdog: (0.0, 0.0),
             });
         }
+        let world = World::new(&track, &cars.iter().map(|c| &c.vehicle).collect::<Vec<_>>(), DT);
         Ok(Race {
+            world,
             track,
             cars,
             time: 0.0,
@@ -351,8 +356,7 @@ impl Race {
             scratch_positions: Vec::new(),
             scratch_others: Vec::new(),
             scratch_contacts: Vec::new(),
-            scratch_player_log: Vec::new(),
-            scratch_logs: (Vec::new(), Vec::new()),
+            scratch_refused: Vec::new(),
         })
     }
 
@@ -377,33 +381,23 @@ impl Race {
             car.prev_pose = Pose::of(&car.vehicle);
         }
         self.choose_controls(player);
-        if self.record_ghost && self.time >= COUNTDOWN && self.cars[0].finished.is_none() {
-            if self.recording.is_none() {
-                self.recording = Some(Recording::start(&self.cars[0].vehicle));
-            }
-            if let Some(r) = &mut self.recording {
-                r.steps.push(GhostStep {
-                    controls: self.cars[0].controls,
-                    impulses: Vec::new(),
-                });
-            }
+        let recording =
+            self.record_ghost && self.time >= COUNTDOWN && self.cars[0].finished.is_none();
+        if recording && self.recording.is_none() {
+            self.recording = Some(Recording::start(&self.cars[0].vehicle));
         }
         if let Some(g) = &mut self.ghost {
             g.advance(&self.track.ground, DT);
         }
-        for car in &mut self.cars {
-            if car
-                .vehicle
-                .step(&self.track.ground, &car.controls, DT)
-                .is_err()
-            {
-                // Only NaN controls are refused; drive on with none this step.
-                let _ = car
-                    .vehicle
-                    .step(&self.track.ground, &Controls::default(), DT);
+        self.physics();
+        if recording {
+            if let Some(r) = &mut self.recording {
+                r.steps.push(GhostStep {
+                    controls: self.cars[0].controls,
+                    motion: Motion::of(&self.cars[0].vehicle),
+                });
             }
         }
-        self.collide();
         self.time += DT;
         self.ticks += 1;
         self.laps_and_resets();
@@ -454,77 +448,59 @@ impl Race {
         }
     }
 
-    fn collide(&mut self) {
-        let mut contacts = core::mem::take(&mut self.scratch_contacts);
-        // Impulses on the player's car go into the lap recording, the others nowhere.
-        let mut player_log = core::mem::take(&mut self.scratch_player_log);
-        player_log.clear();
-        let (mut scratch, mut other) = core::mem::take(&mut self.scratch_logs);
-        for _ in 0..COLLISION_PASSES {
-            for (i, car) in self.cars.iter_mut().enumerate() {
-                let fp = Footprint::of(&car.vehicle);
-                contacts.clear();
-                for b in &self.track.barriers {
-                    collide::barrier_contacts(&fp, b, &mut contacts);
-                }
-                let mut hit = false;
-                let log = if i == 0 {
-                    &mut player_log
-                } else {
-                    &mut scratch
+    /// The physics step: the wheels, Rapier's contacts and integration ([`World::step`]);
+    /// then the contact counts. A world that no longer matches the cars (cars added to or
+    /// removed from [`Race::cars`] directly) is built again first, its props back at rest.
+    fn physics(&mut self) {
+        let n = self.cars.len();
+        if self.world.cars() != n {
+            self.world = World::new(
+                &self.track,
+                &self.cars.iter().map(|c| &c.vehicle).collect::<Vec<_>>(),
+                DT,
+            );
+        }
+        self.scratch_contacts.resize(n, CarContacts::default());
+        self.scratch_refused.resize(n, false);
+        self.world.step(
+            &self.track.ground,
+            &mut self.cars,
+            &mut self.scratch_contacts,
+            &mut self.scratch_refused,
+        );
+        for (car, c) in self.cars.iter_mut().zip(&self.scratch_contacts) {
+            if c.barrier {
+                car.hits += 1;
+                self.stats.barrier_contacts += 1;
+            }
+            self.stats.car_contacts += c.cars as u64;
+            self.stats.prop_contacts += c.props as u64;
+            self.stats.max_barrier_depth = self.stats.max_barrier_depth.max(c.barrier_depth);
+        }
+    }
+
+    /// Remove car `i` from the race (and its chassis from the world); nothing for an unknown
+    /// index.
+    pub fn remove_car(&mut self, i: usize) {
+        if i < self.cars.len() {
+            self.cars.remove(i);
+            self.world.remove_car(i);
+        }
+    }
+
+    /// Props knocked over or pushed aside so far: tilted more than 30° or moved more than
+    /// 0.3 m from where the track put them.
+    pub fn props_knocked(&self) -> usize {
+        (0..self.track.props.len())
+            .filter(|&i| {
+                let Some((p, q)) = self.world.prop_pose(i) else {
+                    return false;
                 };
-                for c in &contacts {
-                    if collide::resolve_barrier(&mut car.vehicle, c, DT, log) > 0.0 {
-                        hit = true;
-                        self.stats.barrier_contacts += 1;
-                    }
-                }
-                if hit {
-                    car.hits += 1;
-                }
-                scratch.clear();
-            }
-            for i in 0..self.cars.len() {
-                for j in i + 1..self.cars.len() {
-                    let (fa, fb) = (
-                        Footprint::of(&self.cars[i].vehicle),
-                        Footprint::of(&self.cars[j].vehicle),
-                    );
-                    if let Some(c) = collide::car_contact(&fa, &fb) {
-                        let (lo, hi) = self.cars.split_at_mut(j);
-                        let (a, b) = (&mut lo[i].vehicle, &mut hi[0].vehicle);
-                        other.clear();
-                        let logs = if i == 0 {
-                            (&mut player_log, &mut other)
-                        } else {
-                            (&mut scratch, &mut other)
-                        };
-                        if collide::resolve_cars(a, b, &c, DT, logs) > 0.0 {
-                            self.stats.car_contacts += 1;
-                        }
-                        scratch.clear();
-                    }
-                }
-            }
-        }
-        if let Some(step) = self.recording.as_mut().and_then(|r| r.steps.last_mut()) {
-            step.impulses = player_log;
-        } else {
-            self.scratch_player_log = player_log;
-        }
-        scratch.clear();
-        self.scratch_logs = (scratch, other);
-        for car in &self.cars {
-            let fp = Footprint::of(&car.vehicle);
-            contacts.clear();
-            for b in &self.track.barriers {
-                collide::barrier_contacts(&fp, b, &mut contacts);
-            }
-            for c in &contacts {
-                self.stats.max_barrier_depth = self.stats.max_barrier_depth.max(c.depth);
-            }
-        }
-        self.scratch_contacts = contacts;
+                let up = q.rotate(Vec3::Y);
+                let d = p - self.track.props[i].position_ws;
+                up.y < libm::cos(30f64.to_radians()) || d.length() > 0.3
+            })
+            .count()
     }
 
     fn laps_and_resets(&mut self) {
@@ -591,7 +567,8 @@ impl Race {
                 stalled = computer && car.progress - car.watchdog.0 < WATCHDOG_DISTANCE;
                 car.watchdog = (car.progress, t_race);
             }
-            if !finite || car.upside_down > 1.5 || below || escaped || stalled {
+            let refused = self.scratch_refused.get(i).copied().unwrap_or(false);
+            if !finite || refused || car.upside_down > 1.5 || below || escaped || stalled {
                 self.reset_car(i);
             }
         }
@@ -790,12 +767,19 @@ impl Race {
         forward_speed(&self.cars[0].vehicle)
     }
 
-    /// FNV-1a hash over every car's full dynamic state (bit-exact determinism checks).
+    /// FNV-1a hash over every car's full dynamic state and every prop's pose and velocities
+    /// (bit-exact determinism checks).
     pub fn hash(&self) -> u64 {
         let mut h = HASH_SEED;
         for c in &self.cars {
             c.vehicle.state().hash_into(&mut h);
         }
+        self.world.visit_props(|v| {
+            for byte in v.to_bits().to_le_bytes() {
+                h ^= byte as u64;
+                h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            }
+        });
         h
     }
 
@@ -896,6 +880,47 @@ mod tests {
         }
     }
 
+    /// At 70 m/s (the sport car's top speed is under 70), square on and at 30°, a car hits the
+    /// barrier's Rapier boxes and does not pass through them (no continuous collision
+    /// detection: a step moves the car 0.58 m, the wall is 1 m thick and the car 1.9 m wide).
+    #[test]
+    fn no_tunnelling_at_top_speed() {
+        for angle in [core::f64::consts::FRAC_PI_2, 0.52] {
+            let mut race = Race::new(0, Model::Default).unwrap();
+            let k = straight(&race.track);
+            let t0 = *race.track.sample(k);
+            let h = libm::atan2(t0.tangent.x, t0.tangent.z) + angle;
+            race.time = COUNTDOWN;
+            race.cars[0]
+                .vehicle
+                .place(
+                    &race.track.ground,
+                    Placement::at(t0.pos.x, t0.pos.z).facing(h).moving(70.0),
+                )
+                .unwrap();
+            race.cars[0].projection = race.track.project(t0.pos, Some(k));
+            let mut max_lat = f64::MIN;
+            for _ in 0..(1.0 / DT) as usize {
+                race.tick(Controls::default());
+                max_lat = max_lat.max(race.cars[0].projection.lateral);
+            }
+            let v = race.cars[0].vehicle.body().velocity_ws;
+            let left = t0.tangent.left();
+            let toward = v.x * left.x + v.z * left.z;
+            eprintln!(
+                "70 m/s at {angle:.2} rad: furthest {max_lat:.2} m (barrier {} m), depth {:.3} m, \
+                 now {toward:.1} m/s toward it",
+                t0.barrier[0], race.stats.max_barrier_depth
+            );
+            assert!(race.stats.barrier_contacts > 0, "never reached the barrier");
+            assert!(
+                max_lat < t0.barrier[0] + 0.2,
+                "through the barrier at {max_lat:.2} m"
+            );
+            assert!(toward < 1.0, "still driving into it at {toward:.1} m/s");
+        }
+    }
+
     fn barrier_stops(model: Model) {
         let mut race = Race::new(0, model).unwrap();
         let t0 = race.track.samples[0];
@@ -926,42 +951,92 @@ mod tests {
         assert_eq!(race.cars[0].resets, 0);
     }
 
-    /// Two cars pushed into each other end up apart, with the impulses conserving momentum.
+    /// A straight, level stretch of the circuit: the sample whose next 60 m curve and climb
+    /// least.
+    fn straight(track: &Track) -> usize {
+        let n = track.len();
+        (0..n)
+            .min_by(|&a, &b| {
+                let cost = |i: usize| {
+                    (0..30)
+                        .map(|k| {
+                            let (p, q) = (track.sample((i + k) % n), track.sample((i + k + 1) % n));
+                            p.curvature.abs() * 50.0 + (q.height - p.height).abs()
+                        })
+                        .sum::<f64>()
+                };
+                cost(a).total_cmp(&cost(b))
+            })
+            .unwrap()
+    }
+
+    /// A rear-end shunt, narrated: car A coasts at 15 m/s into the back of car B, coasting at
+    /// 3 m/s 8 m ahead of it on a straight (both "players" with no input, so neither driver
+    /// steers or brakes). Rapier's contact pushes B on and slows A; from the step before the
+    /// contact to the step after it ends (a few steps) their total forward momentum changes by
+    /// under 2 % (the tyres' and engines' drag over those steps), B leaves faster than A, and
+    /// the chassis never overlap by more than a few centimetres.
     #[test]
-    fn cars_do_not_pass_through_each_other() {
+    fn two_cars_push_each_other_conserving_momentum() {
         let mut race = Race::new(1, Model::Default).unwrap();
         race.time = COUNTDOWN;
-        race.autopilot = false;
-        let t0 = race.track.samples[10];
+        race.cars[1].pilot = Pilot::Player;
+        let k = straight(&race.track);
+        let t0 = *race.track.sample(k);
         let h = libm::atan2(t0.tangent.x, t0.tangent.z);
-        let left = t0.tangent.left();
-        let (a, b) = (t0.pos.plus(left.scale(1.6)), t0.pos.plus(left.scale(-1.6)));
-        // Two cars side by side, steered into each other.
-        race.cars[0]
-            .vehicle
-            .place(
-                &race.track.ground,
-                Placement::at(a.x, a.z).facing(h - 0.3).moving(15.0),
-            )
-            .unwrap();
-        race.cars[1]
-            .vehicle
-            .place(
-                &race.track.ground,
-                Placement::at(b.x, b.z).facing(h + 0.3).moving(15.0),
-            )
-            .unwrap();
-        race.cars[1].ai = Ai::new(-10.0, 0.0);
-        let mut min_gap = f64::MAX;
-        for _ in 0..(1.5 / DT) as usize {
-            race.tick(Controls::default());
-            let fa = Footprint::of(&race.cars[0].vehicle);
-            let fb = Footprint::of(&race.cars[1].vehicle);
-            let depth = collide::car_contact(&fa, &fb).map_or(0.0, |c| c.depth);
-            min_gap = min_gap.min(-depth);
+        let b = t0.pos.plus(t0.tangent.scale(8.0));
+        for (i, p, v) in [(0, t0.pos, 15.0), (1, b, 3.0)] {
+            race.cars[i]
+                .vehicle
+                .place(&race.track.ground, Placement::at(p.x, p.z).facing(h).moving(v))
+                .unwrap();
         }
-        assert!(race.stats.car_contacts > 0);
-        assert!(min_gap > -0.35, "cars overlapped by {:.2} m", -min_gap);
+        let along = |race: &Race, i: usize| {
+            let v = race.cars[i].vehicle.body().velocity_ws;
+            v.x * t0.tangent.x + v.z * t0.tangent.z
+        };
+        let gap = |race: &Race| {
+            let (a, b) = (
+                race.cars[0].vehicle.body().position_ws,
+                race.cars[1].vehicle.body().position_ws,
+            );
+            (b.x - a.x) * t0.tangent.x + (b.z - a.z) * t0.tangent.z
+        };
+        let length = race.cars[0].vehicle.settings().body.chassis_size[2];
+        // The shunt: from the step before the first contact to the first step after the last.
+        let (mut before, mut first, mut last) = (0.0, None, None);
+        let mut min_gap = f64::MAX;
+        for k in 0..(1.5 / DT) as usize {
+            let p = along(&race, 0) + along(&race, 1);
+            let contacts = race.stats.car_contacts;
+            race.tick(Controls::default());
+            min_gap = min_gap.min(gap(&race));
+            let touching = race.stats.car_contacts > contacts;
+            if first.is_none() && touching {
+                first = Some(k);
+                before = p;
+            }
+            if first.is_some() && !touching {
+                last = Some(k);
+                break;
+            }
+        }
+        let steps = last.zip(first).map(|(l, f)| l - f);
+        assert!(steps.is_some_and(|n| n < 30), "the shunt lasted {steps:?} steps");
+        assert!(first.is_some(), "the cars never touched");
+        let after = along(&race, 0) + along(&race, 1);
+        let (va, vb) = (along(&race, 0), along(&race, 1));
+        eprintln!(
+            "shunt over {steps:?} steps: momentum/m {before:.3} -> {after:.3} m/s, \
+             A {va:.2} m/s, B {vb:.2} m/s, closest {min_gap:.3} m (chassis {length} m)"
+        );
+        assert!(
+            ((after - before) / before).abs() < 0.02,
+            "momentum/m {before:.3} -> {after:.3}"
+        );
+        assert!(vb > va && vb > 6.0, "A {va:.2} m/s, B {vb:.2} m/s");
+        assert!(min_gap > length - 0.05, "overlapped: {min_gap:.3} m apart");
+        assert_eq!(race.cars[0].resets + race.cars[1].resets, 0);
     }
 
     /// The same inputs give the same bits; and a race copied mid-way goes on identically.
@@ -993,7 +1068,7 @@ mod tests {
             // Alone: without the player's car, whose contacts with it made the lap times
             // chance (thousands of contact steps; the easy car lapped in 56.4 s or 52.2 s
             // depending on the ground's triangulation).
-            race.cars.remove(0);
+            race.remove_car(0);
             while race.cars[0].best_lap.is_none() && race.time < 200.0 {
                 race.tick(Controls::default());
             }
@@ -1083,8 +1158,8 @@ mod tests {
         h
     }
 
-    /// The ghost of the best flying lap, replayed from its recorded controls and contact
-    /// impulses, ends bit for bit where the player's car ended that lap; and the ghost the race
+    /// The ghost of the best flying lap, replayed from its recorded controls and chassis
+    /// motions, ends bit for bit where the player's car ended that lap; and the ghost the race
     /// keeps is replaying while the next lap is driven.
     #[test]
     fn ghost_replay_equals_the_recorded_run() {
@@ -1133,9 +1208,10 @@ mod tests {
         assert!(race.ghost.is_none());
     }
 
-    /// Contact impulses are part of the recording: a lap with barrier hits replays exactly too.
+    /// Barrier hits are in the recording (the chassis' motion after each step): a lap with
+    /// barrier hits replays exactly too.
     #[test]
-    fn ghost_replays_contact_impulses() {
+    fn ghost_replays_barrier_hits() {
         let mut race = Race::new(0, Model::Default).unwrap();
         race.time = COUNTDOWN;
         let t0 = race.track.samples[0];
@@ -1155,8 +1231,7 @@ mod tests {
             race.tick(drive);
         }
         let rec = race.recording.clone().unwrap();
-        let hits: usize = rec.steps.iter().map(|s| s.impulses.len()).sum();
-        assert!(hits > 0, "the car should have hit the barrier");
+        assert!(race.cars[0].hits > 0, "the car should have hit the barrier");
         let mut replay = rec.vehicle().unwrap();
         for k in 0..rec.steps.len() {
             rec.apply(k, &mut replay, &race.track.ground, DT);

@@ -16,7 +16,7 @@
 use wallwheel::ground::load::{mesh_from_bytes, MeshFormat, MeshOptions};
 use wallwheel::{
     surface_below, Cast, Ground, GroundSample, Heightfield, Hit, Mesh, MeshError, Placement,
-    Surface, SurfaceKind,
+    Surface, SurfaceKind, Vec3,
 };
 
 /// A horizontal point or direction in the world XZ plane (m).
@@ -524,6 +524,26 @@ pub struct Track {
     pub bridge: Option<Bridge>,
     /// Both barriers' segments in one grid, for rays.
     rays: RayGrid,
+    /// Loose objects on the track that the cars knock about (Rapier bodies in a race).
+    pub props: Vec<Prop>,
+    /// The barriers' Rapier shapes, built on first use and shared by every race on the track.
+    shapes: std::sync::OnceLock<crate::world::TrackShapes>,
+}
+
+/// What a prop is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PropKind {
+    /// A traffic cone, [`crate::world::CONE_HEIGHT`] m tall, [`crate::world::CONE_RADIUS`] m
+    /// across its base's radius, [`crate::world::CONE_MASS`] kg.
+    Cone,
+}
+
+/// A prop where a race begins: standing upright with its base's centre at `position_ws` (m,
+/// world).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Prop {
+    pub kind: PropKind,
+    pub position_ws: Vec3,
 }
 
 /// A layered track's crossing: one pass over the other on a bridge.
@@ -787,8 +807,34 @@ impl Track {
                 edge: lay.edge,
             }),
             rays,
+            props: Vec::new(),
+            shapes: Default::default(),
             samples,
-        })
+        }
+        .with_cones())
+    }
+
+    /// The figure-8's cones ([`figure8::CONE_ROWS`]): rows across the road on the level
+    /// stretch after the start line.
+    fn with_cones(mut self) -> Track {
+        use crate::figure8 as f8;
+        for &s in &f8::CONE_ROWS {
+            let (c, t) = self.point_at(s);
+            for &lateral in &f8::CONE_LATERALS {
+                let p = c.plus(t.left().scale(lateral));
+                self.props.push(Prop {
+                    kind: PropKind::Cone,
+                    position_ws: Vec3::new(p.x, 0.0, p.z),
+                });
+            }
+        }
+        self
+    }
+
+    /// The barriers' Rapier shapes (built on the first call).
+    pub fn shapes(&self) -> &crate::world::TrackShapes {
+        self.shapes
+            .get_or_init(|| crate::world::TrackShapes::of(self))
     }
 
     /// Whether the track has more than one level (a bridge).
@@ -871,6 +917,8 @@ impl Track {
             ground,
             bridge: None,
             rays,
+            props: Vec::new(),
+            shapes: Default::default(),
         }
     }
 

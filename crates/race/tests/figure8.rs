@@ -267,3 +267,59 @@ fn a_full_field_finishes_on_the_figure8() {
     );
     assert!(resets <= 1, "{resets} resets");
 }
+
+/// The cones: 24 stand in four rows across the road after the start line; the autopilot's car
+/// drives through the rows and knocks some over or aside (a row's cones stand 1.5 m apart, the
+/// car is 1.9 m wide, so it meets at least one in each row), the others stay put and asleep,
+/// and the car is not stopped by them (3 kg against 1200 kg).
+#[test]
+fn a_car_knocks_the_cones_over() {
+    let mut race = race_on_figure8(0);
+    assert_eq!(race.track.props.len(), 24);
+    assert_eq!(race.props_knocked(), 0);
+    // The countdown: the cones stay where they are, at rest.
+    for _ in 0..(race::COUNTDOWN / DT) as usize {
+        race.tick(Default::default());
+    }
+    assert_eq!(race.props_knocked(), 0, "cones moved on their own");
+    let last_row = figure8::CONE_ROWS[figure8::CONE_ROWS.len() - 1];
+    while race.cars[0].progress < last_row + 30.0 && race.time < 30.0 {
+        race.tick(Default::default());
+    }
+    let knocked = race.props_knocked();
+    eprintln!(
+        "cones knocked: {knocked} of {}, car-cone contacts {}, car at {:.1} m/s after {:.1} s",
+        race.track.props.len(),
+        race.stats.prop_contacts,
+        race.player_speed(),
+        race.race_time()
+    );
+    assert!(race.cars[0].progress >= last_row + 30.0, "the car was held up");
+    assert!(race.stats.prop_contacts > 0);
+    assert!(
+        knocked >= figure8::CONE_ROWS.len() && knocked < race.track.props.len(),
+        "{knocked} knocked"
+    );
+    assert_eq!(race.cars[0].resets, 0);
+    // Every cone is still on (or just above) the road, none sunk through it or flown off.
+    for i in 0..race.track.props.len() {
+        let (p, _) = race.world.prop_pose(i).unwrap();
+        assert!(p.y > -0.3 && p.y < 1.0, "cone {i} at {p:?}");
+    }
+}
+
+/// The figure-8's race, cones included, is deterministic and survives a copy mid-way.
+#[test]
+fn a_race_with_cones_is_deterministic() {
+    let mut a = race_on_figure8(2);
+    for _ in 0..(6.0 / DT) as usize {
+        a.tick(Default::default());
+    }
+    let mut b = a.clone();
+    for _ in 0..(3.0 / DT) as usize {
+        a.tick(Default::default());
+        b.tick(Default::default());
+    }
+    assert!(a.props_knocked() > 0);
+    assert_eq!(a.hash(), b.hash());
+}

@@ -915,6 +915,7 @@ impl App {
         self.scenery.draw();
         let race = &self.session.race;
         render::skids(&self.session.skids, race.time);
+        render::props(race);
         let alpha = (self.session.accumulator / DT).clamp(0.0, 1.0);
         let ghost = race.ghost.as_ref().filter(|g| g.running()).map(|g| {
             (

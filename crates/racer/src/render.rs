@@ -697,6 +697,61 @@ pub fn cars<G: Ground + ?Sized>(
     }
 }
 
+/// The track's props where the race's Rapier world has them: each cone a six-sided orange
+/// pyramid on a square dark base, with a white band.
+pub fn props(race: &race::Race) {
+    let mut mb = MeshBuilder::default();
+    let (h, r) = (
+        race::world::CONE_HEIGHT as f32,
+        race::world::CONE_RADIUS as f32,
+    );
+    for i in 0..race.track.props.len() {
+        let Some((base, q)) = race.world.prop_pose(i) else {
+            continue;
+        };
+        let at = |x: f32, y: f32, z: f32| {
+            v3(base + q.rotate(V3::new(f64::from(x), f64::from(y), f64::from(z))))
+        };
+        let up = v3(q.rotate(V3::Y));
+        let (b, t) = (1.25 * r, 0.03);
+        mb.hexahedron(
+            [
+                at(-b, 0.0, -b),
+                at(b, 0.0, -b),
+                at(b, 0.0, b),
+                at(-b, 0.0, b),
+                at(-b, t, -b),
+                at(b, t, -b),
+                at(b, t, b),
+                at(-b, t, b),
+            ],
+            [40, 40, 40],
+        );
+        const SIDES: usize = 6;
+        let ring = |k: usize, y: f32| {
+            let a = k as f32 / SIDES as f32 * std::f32::consts::TAU;
+            let rr = r * (1.0 - y / h);
+            at(rr * a.cos(), y, rr * a.sin())
+        };
+        let tip = at(0.0, h, 0.0);
+        let centre = at(0.0, 0.0, 0.0);
+        for k in 0..SIDES {
+            let bands = [(t, 0.4 * h, [255, 110, 20]), (0.4 * h, 0.6 * h, [245, 245, 245])];
+            for (y0, y1, rgb) in bands {
+                let q4 = [ring(k, y0), ring(k + 1, y0), ring(k + 1, y1), ring(k, y1)];
+                let mid = (q4[0] + q4[1]) * 0.5 - centre;
+                mb.quad(q4, mid + up * 0.3 * mid.length(), rgb);
+            }
+            let (a, c) = (ring(k, 0.6 * h), ring(k + 1, 0.6 * h));
+            let mid = (a + c) * 0.5 - centre;
+            mb.tri([a, c, tip], mid + up * 0.3 * mid.length(), [255, 110, 20]);
+        }
+    }
+    for m in mb.finish() {
+        draw_mesh(&m);
+    }
+}
+
 /// Skid marks as dark strips on the road, fading with age.
 pub fn skids(skids: &SkidMarks, now: f64) {
     let mut mb = MeshBuilder::default();

@@ -74,6 +74,9 @@ pub enum ControllerError {
     InertiaFrame(f64),
     /// Gravity has a horizontal part (m/s²): wallwheel's gravity is along −Y.
     Gravity([f64; 3]),
+    /// [`step_on_ground`]'s chassis has a gravity scale (this one) other than 0: the step
+    /// applies the gravity itself.
+    GravityScale(f64),
     /// A step was refused (a bad `dt` or a NaN control).
     Step(StepError),
     /// The car could not be placed (no ground under it).
@@ -105,6 +108,10 @@ impl core::fmt::Display for ControllerError {
                 f,
                 "gravity ({}, {}, {}) m/s² is not along -Y",
                 g[0], g[1], g[2]
+            ),
+            ControllerError::GravityScale(k) => write!(
+                f,
+                "the chassis' gravity scale is {k}: it must be 0 (the car's step applies gravity)"
             ),
             ControllerError::Step(e) => write!(f, "{e}"),
             ControllerError::Place(e) => write!(f, "{e}"),
@@ -508,20 +515,8 @@ impl VehicleController {
             .map_err(ControllerError::Step)?;
         let b = *self.vehicle.body();
         let rb = &mut queries.bodies[chassis];
-        // The wheels' solve had gravity in it and handed back one step of it, g·dt, for the
-        // engine to add. Rapier adds `gravity_scale` × g over its substeps, integrating the
-        // position after each: with n substeps the position then moves (n+1)/(2n) of a step's
-        // gravity fall, not the whole of it, and a car parked on a slope would creep up it by
-        // (n−1)/(2n)·g·dt² sin θ a step (3/8 of it at 4 substeps: 0.48 m in 30 s on 15°, as
-        // measured before this correction). So the velocity handed over is the one whose
-        // substepped fall moves the body exactly as the solve did. `chassis_body` sets
-        // gravity_scale 0: then wallwheel's solve is all the gravity there is, and nothing is
-        // corrected.
-        let n = (self.substeps.max(1) + rb.additional_solver_iterations()) as f64;
-        let scale = rb.gravity_scale();
-        let fall = g * dt * (1.0 - scale * (n + 1.0) / (2.0 * n));
-        rb.set_linvel(v(b.velocity_ws) - Vector::Y * fall, true);
-        rb.set_angvel(v(b.angular_velocity_ws), true);
+        // Gravity: see `hand_over`.
+        hand_over(&b, rb, g, dt, self.substeps);
         for g in self.vehicle.ground_impulses().iter().flatten() {
             let Some(id) = g.body else { continue };
             let h = body_handle(id);
@@ -578,21 +573,103 @@ impl VehicleController {
                 .place(&RapierGround { query, gravity: g }, p)
                 .map_err(ControllerError::Place)?;
         }
-        let b = *self.vehicle.body();
-        let rb = &mut world.bodies[self.chassis];
-        let rotation = Rotation::from_xyzw(
-            b.orientation.x,
-            b.orientation.y,
-            b.orientation.z,
-            b.orientation.w,
-        );
-        let local_com = rb.local_center_of_mass();
-        let translation = v(b.position_ws) - rotation * local_com;
-        rb.set_position(Pose::from_parts(translation, rotation), true);
-        rb.set_linvel(v(b.velocity_ws), true);
-        rb.set_angvel(Vector::ZERO, true);
+        let mut b = *self.vehicle.body();
+        b.angular_velocity_ws = WVec3::ZERO;
+        put_body(&b, &mut world.bodies[self.chassis]);
         Ok(())
     }
+}
+
+/// The chassis body's velocity after the wheels' solve of `b` (see
+/// [`VehicleController::update`]): the wheels' solve had gravity in it and handed back one
+/// step of it, g·dt, for the engine to add. Rapier adds `gravity_scale` × g over its substeps,
+/// integrating the position after each: with n substeps the position then moves (n+1)/(2n) of
+/// a step's gravity fall, not the whole of it, and a car parked on a slope would creep up it
+/// by (n−1)/(2n)·g·dt² sin θ a step (3/8 of it at 4 substeps: 0.48 m in 30 s on 15°, as
+/// measured before this correction). So the velocity handed over is the one whose substepped
+/// fall moves the body exactly as the solve did. `chassis_body` sets gravity_scale 0: then
+/// wallwheel's solve is all the gravity there is, and nothing is corrected.
+fn hand_over(b: &WBody, rb: &mut RigidBody, g: f64, dt: f64, substeps: usize) {
+    let n = (substeps.max(1) + rb.additional_solver_iterations()) as f64;
+    let scale = rb.gravity_scale();
+    let fall = g * dt * (1.0 - scale * (n + 1.0) / (2.0 * n));
+    rb.set_linvel(v(b.velocity_ws) - Vector::Y * fall, true);
+    rb.set_angvel(v(b.angular_velocity_ws), true);
+}
+
+/// Put the pose and velocities of a wallwheel body (centre of mass, orientation, linear and
+/// angular velocity, world frame) on the Rapier body `rb` (woken up); its mass properties are
+/// left as they are, and must be current: Rapier computes them at its step, so after inserting a
+/// body call `recompute_mass_properties_from_colliders` first (until then its centre of mass
+/// is its colliders'). For a car whose state lives in a [`Vehicle`] between steps (a game that
+/// places, restores or replays its cars): see [`step_on_ground`].
+pub fn put_body(b: &WBody, rb: &mut RigidBody) {
+    let rotation = Rotation::from_xyzw(
+        b.orientation.x,
+        b.orientation.y,
+        b.orientation.z,
+        b.orientation.w,
+    );
+    let translation = v(b.position_ws) - rotation * rb.local_center_of_mass();
+    rb.set_position(Pose::from_parts(translation, rotation), true);
+    rb.set_linvel(v(b.velocity_ws), true);
+    rb.set_angvel(v(b.angular_velocity_ws), true);
+}
+
+/// Take the pose and velocities of the Rapier body `rb` (after the world stepped) into the
+/// car, keeping the car's own mass and inertia: the car is then where Rapier's contacts and
+/// integration put it. A pose the car refuses ([`Vehicle::set_body`]: NaN, or a speed beyond
+/// wallwheel's bounds) is a named error, and the car keeps its own.
+pub fn take_body(vehicle: &mut Vehicle, rb: &RigidBody) -> Result<(), ControllerError> {
+    let mut b = *vehicle.body();
+    let q = rb.rotation();
+    b.position_ws = w(rb.center_of_mass());
+    b.orientation = WQuat {
+        x: q.x,
+        y: q.y,
+        z: q.z,
+        w: q.w,
+    };
+    b.velocity_ws = w(rb.linvel());
+    b.angular_velocity_ws = w(rb.angvel());
+    vehicle.set_body(b).map_err(ControllerError::Body)
+}
+
+/// A whole wallwheel step on a ground of the caller's own, for a car whose state lives in
+/// `vehicle` and whose chassis is the dynamic body `rb`, moved by Rapier. The step is
+/// [`Vehicle::step`] on `ground` (any wallwheel [`Ground`]: a heightfield, a mesh with a
+/// surface per triangle, a compound): wheels, chassis corners against that ground, substeps,
+/// every model, the kinematic ones included. Rapier then owns the motion: the body gets the
+/// car's pose from before the step and its velocities from after it ([`put_body`]), so that
+/// the world's step integrates them together with every other contact of the chassis (walls,
+/// other cars, props); take the result back with [`take_body`]. The step's velocity has the
+/// step's gravity in it, so the body must not get Rapier's too: a gravity scale other than 0
+/// (see [`chassis_body`]) is a named error. The ground's hits name no Rapier body, so no
+/// reaction goes to one: use [`VehicleController::update`] (casts through Rapier's query
+/// pipeline) for wheels that stand on dynamic bodies. A refused step (bad `dt`, NaN controls)
+/// changes nothing.
+pub fn step_on_ground<G: Ground + ?Sized>(
+    vehicle: &mut Vehicle,
+    rb: &mut RigidBody,
+    ground: &G,
+    controls: &Controls,
+    dt: f64,
+) -> Result<(), ControllerError> {
+    if !rb.is_dynamic() {
+        return Err(ControllerError::NotDynamic);
+    }
+    if rb.gravity_scale() != 0.0 {
+        return Err(ControllerError::GravityScale(rb.gravity_scale()));
+    }
+    let mut b = *vehicle.body();
+    vehicle
+        .step(ground, controls, dt)
+        .map_err(ControllerError::Step)?;
+    let after = vehicle.body();
+    b.velocity_ws = after.velocity_ws;
+    b.angular_velocity_ws = after.angular_velocity_ws;
+    put_body(&b, rb);
+    Ok(())
 }
 
 /// A hierarchy of every collider's box, leaves indexed as the query pipeline expects.

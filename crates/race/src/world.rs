@@ -1,0 +1,420 @@
+//! The race's Rapier world: every car's chassis is a Rapier rigid body, the barriers are fixed
+//! colliders, the track's props (cones) are dynamic bodies; Rapier finds and resolves every
+//! contact between them (car–barrier, car–car, car–prop, prop–prop) and integrates the bodies.
+//!
+//! The wheels stay wallwheel's: each car's wheels cast against the track's own ground
+//! ([`crate::track::TrackGround`]: a heightfield, or a road mesh over one, with a surface per
+//! cell or triangle), which Rapier could not give (one surface per collider). So a step is:
+//! the car's pose goes onto its body, the wheels step on the track ground and hand the body its
+//! new velocity ([`wallwheel_rapier::step_wheels_on`]), Rapier steps, and the car takes the
+//! body's pose and velocities back ([`wallwheel_rapier::take_body`]). Between steps the
+//! [`Vehicle`] holds the car's state (what is placed, restored, replayed and hashed), and its
+//! Rapier body follows it.
+//!
+//! **Colliders.** Each barrier is one compound collider of boxes, one per polyline segment,
+//! [`WALL_THICKNESS`] m thick on the outer side of the line and spanning the road's height
+//! there from [`WALL_BELOW`] m below to [`WALL_ABOVE`] m above, so that a barrier under a
+//! bridge does not reach the deck, nor the deck's rails the road below. The boxes overlap
+//! their neighbours by [`WALL_OVERLAP`] m, so a car sliding along a barrier meets no seam.
+//! The shapes are built once per track ([`TrackShapes`]) and shared by every race on it. Cars
+//! never collide with the ground (their wheels carry them); props rest on a ground plane.
+//!
+//! **Tunnelling.** At 70 m/s a car moves 0.58 m per 1/120 s step; a wall is 1 m thick and a
+//! chassis 1.9 m wide, so no continuous collision detection is needed (and none is paid for).
+
+use crate::race::Car;
+use crate::track::{PropKind, Track};
+use rapier3d_f64::prelude::*;
+use wallwheel::{Controls, Ground, Vehicle};
+
+/// Thickness of a barrier's boxes, outward from the barrier line (m).
+pub const WALL_THICKNESS: f64 = 1.0;
+/// A barrier's boxes reach this far below the lower of their two ends' road heights (m).
+pub const WALL_BELOW: f64 = 1.0;
+/// A barrier's boxes reach this far above the higher of their two ends' road heights (m).
+pub const WALL_ABOVE: f64 = 1.5;
+/// How far each box runs on past each end of its segment (m).
+pub const WALL_OVERLAP: f64 = 0.3;
+/// Friction coefficient of a barrier (Rapier combines it with the chassis' by averaging).
+pub const BARRIER_FRICTION: f64 = 0.25;
+/// Restitution of a barrier hit (dimensionless, [0, 1]).
+pub const BARRIER_RESTITUTION: f64 = 0.2;
+/// Friction coefficient of a chassis (car–car and, averaged, car–barrier contacts).
+pub const CAR_FRICTION: f64 = 0.3;
+/// Restitution of a chassis.
+pub const CAR_RESTITUTION: f64 = 0.3;
+/// A traffic cone: height (m), base radius (m), mass (kg).
+pub const CONE_HEIGHT: f64 = 0.7;
+pub const CONE_RADIUS: f64 = 0.18;
+pub const CONE_MASS: f64 = 3.0;
+
+const CARS: Group = Group::GROUP_1;
+const BARRIERS: Group = Group::GROUP_2;
+const PROPS: Group = Group::GROUP_3;
+const PROP_GROUND: Group = Group::GROUP_4;
+
+/// A track's Rapier shapes, built once and shared (cheap to clone).
+#[derive(Clone)]
+pub struct TrackShapes {
+    /// One compound per barrier.
+    pub barriers: Vec<SharedShape>,
+}
+
+impl core::fmt::Debug for TrackShapes {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "TrackShapes({} barriers)", self.barriers.len())
+    }
+}
+
+impl TrackShapes {
+    /// The shapes of `track`'s barriers (see the module's docs).
+    pub fn of(track: &Track) -> TrackShapes {
+        let n = track.samples.len();
+        let barriers = track
+            .barriers
+            .iter()
+            .map(|b| {
+                let (pts, inward) = (b.points(), b.inward());
+                let m = pts.len();
+                let height = |i: usize| match b.heights() {
+                    Some(h) => h[i],
+                    // A barrier of any height: the road's height at its sample.
+                    None => track.samples[i % n].height,
+                };
+                let parts: Vec<(Pose, SharedShape)> = (0..m)
+                    .filter_map(|i| {
+                        let j = (i + 1) % m;
+                        let (a, c) = (pts[i], pts[j]);
+                        let d = c.minus(a);
+                        let len = d.length();
+                        if len < 1e-6 {
+                            return None;
+                        }
+                        let along = d.scale(1.0 / len);
+                        // The segment's normal toward the track; the box lies behind it.
+                        let mut into = along.left();
+                        if into.dot(inward[i].plus(inward[j])) < 0.0 {
+                            into = into.scale(-1.0);
+                        }
+                        let (ha, hc) = (height(i), height(j));
+                        let (lo, hi) = (ha.min(hc) - WALL_BELOW, ha.max(hc) + WALL_ABOVE);
+                        let mid = a.plus(d.scale(0.5)).minus(into.scale(0.5 * WALL_THICKNESS));
+                        // Local x along the segment, local z toward the track.
+                        let yaw = libm::atan2(into.x, into.z);
+                        let pose = Pose::from_parts(
+                            Vector::new(mid.x, 0.5 * (lo + hi), mid.z),
+                            Rotation::from_axis_angle(Vector::Y, yaw),
+                        );
+                        let shape = SharedShape::cuboid(
+                            0.5 * len + WALL_OVERLAP,
+                            0.5 * (hi - lo),
+                            0.5 * WALL_THICKNESS,
+                        );
+                        Some((pose, shape))
+                    })
+                    .collect();
+                SharedShape::compound(parts)
+            })
+            .collect();
+        TrackShapes { barriers }
+    }
+}
+
+/// What a step's contacts were, per car.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CarContacts {
+    /// Touching a barrier after the step.
+    pub barrier: bool,
+    /// Deepest penetration into a barrier after the step (m, ≥ 0).
+    pub barrier_depth: f64,
+    /// Other cars touched (counted once per pair, on the lower-indexed car).
+    pub cars: u32,
+    /// Props touched.
+    pub props: u32,
+}
+
+/// The Rapier world of one race.
+pub struct World {
+    params: IntegrationParameters,
+    pipeline: PhysicsPipeline,
+    islands: IslandManager,
+    broad_phase: DefaultBroadPhase,
+    narrow_phase: NarrowPhase,
+    pub bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+    ccd: CCDSolver,
+    /// Per car, its chassis body and collider.
+    chassis: Vec<(RigidBodyHandle, ColliderHandle)>,
+    barriers: Vec<ColliderHandle>,
+    /// Per track prop (in [`Track::props`] order), its body.
+    pub props: Vec<RigidBodyHandle>,
+}
+
+impl Clone for World {
+    /// Every set and the contacts' warm-start state are copied; the pipeline holds only
+    /// workspace, so a copy gets a new one (and steps on with the same bits: tested).
+    fn clone(&self) -> World {
+        World {
+            params: self.params,
+            pipeline: PhysicsPipeline::new(),
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            impulse_joints: self.impulse_joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            soft_bodies: self.soft_bodies.clone(),
+            ccd: self.ccd.clone(),
+            chassis: self.chassis.clone(),
+            barriers: self.barriers.clone(),
+            props: self.props.clone(),
+        }
+    }
+}
+
+impl core::fmt::Debug for World {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "World({} cars, {} barriers, {} props)",
+            self.chassis.len(),
+            self.barriers.len(),
+            self.props.len()
+        )
+    }
+}
+
+impl World {
+    /// The world of a race on `track` with these cars: a chassis body per car (at the car's
+    /// pose), the track's barriers, and its props at rest where the track puts them.
+    pub fn new(track: &Track, cars: &[&Vehicle], dt: f64) -> World {
+        let params = IntegrationParameters {
+            dt,
+            ..IntegrationParameters::default()
+        };
+        let mut w = World {
+            params,
+            pipeline: PhysicsPipeline::new(),
+            islands: IslandManager::new(),
+            broad_phase: DefaultBroadPhase::default(),
+            narrow_phase: NarrowPhase::new(),
+            bodies: RigidBodySet::new(),
+            colliders: ColliderSet::new(),
+            impulse_joints: ImpulseJointSet::new(),
+            multibody_joints: MultibodyJointSet::new(),
+            soft_bodies: SoftBodySet::new(),
+            ccd: CCDSolver::new(),
+            chassis: Vec::new(),
+            barriers: Vec::new(),
+            props: Vec::new(),
+        };
+        for car in cars {
+            w.add_car(car);
+        }
+        let fixed = w.bodies.insert(RigidBodyBuilder::fixed());
+        for shape in &track.shapes().barriers {
+            let c = ColliderBuilder::new(shape.clone())
+                .friction(BARRIER_FRICTION)
+                .restitution(BARRIER_RESTITUTION)
+                .collision_groups(InteractionGroups::new(
+                    BARRIERS,
+                    CARS | PROPS,
+                    InteractionTestMode::And,
+                ));
+            let h = w.colliders.insert_with_parent(c, fixed, &mut w.bodies);
+            w.barriers.push(h);
+        }
+        if !track.props.is_empty() {
+            // The props rest on the road's plane (the figure-8 puts them on its level part).
+            let ground = ColliderBuilder::new(SharedShape::halfspace(Vector::Y))
+                .friction(0.8)
+                .collision_groups(InteractionGroups::new(
+                    PROP_GROUND,
+                    PROPS,
+                    InteractionTestMode::And,
+                ));
+            w.colliders.insert_with_parent(ground, fixed, &mut w.bodies);
+        }
+        for p in &track.props {
+            let PropKind::Cone = p.kind;
+            // Rapier's cone is centred half way up its axis (+Y, the apex up).
+            let body = RigidBodyBuilder::dynamic()
+                .translation(Vector::new(
+                    p.position_ws.x,
+                    p.position_ws.y + 0.5 * CONE_HEIGHT,
+                    p.position_ws.z,
+                ))
+                .sleeping(true);
+            let volume = core::f64::consts::PI * CONE_RADIUS * CONE_RADIUS * CONE_HEIGHT / 3.0;
+            let collider = ColliderBuilder::cone(0.5 * CONE_HEIGHT, CONE_RADIUS)
+                .density(CONE_MASS / volume)
+                .friction(0.6)
+                .restitution(0.3)
+                .collision_groups(InteractionGroups::new(
+                    PROPS,
+                    CARS | BARRIERS | PROPS | PROP_GROUND,
+                    InteractionTestMode::And,
+                ));
+            let (b, _) = {
+                let b = w.bodies.insert(body);
+                let c = w.colliders.insert_with_parent(collider, b, &mut w.bodies);
+                (b, c)
+            };
+            w.props.push(b);
+        }
+        w
+    }
+
+    fn add_car(&mut self, car: &Vehicle) {
+        let s = car.settings();
+        let body = self.bodies.insert(wallwheel_rapier::chassis_body(s));
+        let collider = wallwheel_rapier::chassis_collider(s)
+            .friction(CAR_FRICTION)
+            .restitution(CAR_RESTITUTION)
+            .collision_groups(InteractionGroups::new(
+                CARS,
+                CARS | BARRIERS | PROPS,
+                InteractionTestMode::And,
+            ));
+        let c = self
+            .colliders
+            .insert_with_parent(collider, body, &mut self.bodies);
+        // The mass properties now, not at the first step: until then the body's centre of
+        // mass would be its collider's (the chassis box sits above the car's centre of mass).
+        let rb = &mut self.bodies[body];
+        rb.recompute_mass_properties_from_colliders(&self.colliders);
+        wallwheel_rapier::put_body(car.body(), rb);
+        self.chassis.push((body, c));
+    }
+
+    /// Forget car `i` (its body and collider leave the world); the later cars move down one.
+    pub fn remove_car(&mut self, i: usize) {
+        if i < self.chassis.len() {
+            let (b, _) = self.chassis.remove(i);
+            self.bodies.remove(
+                b,
+                &mut self.islands,
+                &mut self.colliders,
+                &mut self.impulse_joints,
+                &mut self.multibody_joints,
+                &mut self.soft_bodies,
+                true,
+            );
+        }
+    }
+
+    /// Cars in the world.
+    pub fn cars(&self) -> usize {
+        self.chassis.len()
+    }
+
+    /// One step of `dt` for every car: the car's own step on `ground` with its controls (NaN
+    /// controls are driven as none; [`wallwheel_rapier::step_on_ground`]), then Rapier's step,
+    /// which integrates the cars' new velocities from their poses before the step along with
+    /// every contact, then each car takes its body's pose and velocities back. `refused[k]` says whether car `k` refused the pose (a state beyond
+    /// wallwheel's bounds: the caller resets it); `contacts[k]` gets its contacts after the
+    /// step.
+    pub fn step(
+        &mut self,
+        ground: &crate::track::TrackGround,
+        cars: &mut [Car],
+        contacts: &mut [CarContacts],
+        refused: &mut [bool],
+    ) {
+        let dt = self.params.dt;
+        for (k, car) in cars.iter_mut().enumerate() {
+            let rb = &mut self.bodies[self.chassis[k].0];
+            let v = &mut car.vehicle;
+            if wallwheel_rapier::step_on_ground(v, rb, ground, &car.controls, dt).is_err() {
+                // Only NaN controls are refused; drive on with none this step.
+                let none = Controls::default();
+                let _ = wallwheel_rapier::step_on_ground(v, rb, ground, &none, dt);
+            }
+        }
+        self.pipeline.step(
+            Vector::new(0.0, -ground.gravity(), 0.0),
+            &self.params,
+            &mut self.islands,
+            &mut self.broad_phase,
+            &mut self.narrow_phase,
+            &mut self.bodies,
+            &mut self.colliders,
+            &mut self.impulse_joints,
+            &mut self.multibody_joints,
+            &mut self.soft_bodies,
+            &mut self.ccd,
+            &(),
+            &(),
+        );
+        for (k, car) in cars.iter_mut().enumerate() {
+            let rb = &self.bodies[self.chassis[k].0];
+            refused[k] = wallwheel_rapier::take_body(&mut car.vehicle, rb).is_err();
+            contacts[k] = self.contacts_of(k);
+        }
+    }
+
+    /// Car `k`'s contacts as the last step left them.
+    fn contacts_of(&self, k: usize) -> CarContacts {
+        let mut out = CarContacts::default();
+        let own = self.chassis[k].1;
+        for pair in self.narrow_phase.contact_pairs_with(own) {
+            if !pair.has_any_active_contact() {
+                continue;
+            }
+            let other = if pair.collider1 == own {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if self.barriers.contains(&other) {
+                out.barrier = true;
+                if let Some(r) = pair.rigid() {
+                    for m in &r.manifolds {
+                        for p in &m.points {
+                            out.barrier_depth = out.barrier_depth.max(-p.dist);
+                        }
+                    }
+                }
+            } else if let Some(j) = self.chassis.iter().position(|c| c.1 == other) {
+                if j > k {
+                    out.cars += 1;
+                }
+            } else {
+                out.props += 1;
+            }
+        }
+        out
+    }
+
+    /// Prop `i`'s pose: its base's centre (m, world) and its up axis (unit).
+    pub fn prop_pose(&self, i: usize) -> Option<(wallwheel::Vec3, wallwheel::Quat)> {
+        let b = self.bodies.get(*self.props.get(i)?)?;
+        let q = b.rotation();
+        let up = q * Vector::Y;
+        let c = b.translation() - up * (0.5 * CONE_HEIGHT);
+        Some((
+            wallwheel::Vec3::new(c.x, c.y, c.z),
+            wallwheel::Quat {
+                x: q.x,
+                y: q.y,
+                z: q.z,
+                w: q.w,
+            },
+        ))
+    }
+
+    /// Feed every prop's pose and velocities, bit for bit, to `f` (for the race's hash).
+    pub fn visit_props(&self, mut f: impl FnMut(f64)) {
+        for h in &self.props {
+            let b = &self.bodies[*h];
+            let (t, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
+            for x in [t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z] {
+                f(x);
+            }
+        }
+    }
+}

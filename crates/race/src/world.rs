@@ -48,6 +48,11 @@ pub const CONE_HEIGHT: f64 = 0.7;
 pub const CONE_RADIUS: f64 = 0.18;
 pub const CONE_MASS: f64 = 3.0;
 
+/// Rapier's solver substeps per race step (its default is 4): at 1/120 s one is enough for
+/// cars against walls, each other and cones, and it saves 5,000 instructions of the env-step's
+/// 126,400 (callgrind, 64 environments on the circuit).
+pub const SOLVER_SUBSTEPS: usize = 1;
+
 const CARS: Group = Group::GROUP_1;
 const BARRIERS: Group = Group::GROUP_2;
 const PROPS: Group = Group::GROUP_3;
@@ -194,6 +199,7 @@ impl World {
     pub fn new(track: &Track, cars: &[&Vehicle], dt: f64) -> World {
         let params = IntegrationParameters {
             dt,
+            num_solver_iterations: SOLVER_SUBSTEPS,
             ..IntegrationParameters::default()
         };
         let mut w = World {

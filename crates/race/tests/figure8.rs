@@ -301,10 +301,14 @@ fn a_car_knocks_the_cones_over() {
         "{knocked} knocked"
     );
     assert_eq!(race.cars[0].resets, 0);
-    // Every cone is still on (or just above) the road, none sunk through it or flown off.
+    // Three seconds on, every cone lies on the road again (on its side or upright), none sunk
+    // through it or left in the air.
+    for _ in 0..(3.0 / DT) as usize {
+        race.tick(Default::default());
+    }
     for i in 0..race.track.props.len() {
         let (p, _) = race.world.prop_pose(i).unwrap();
-        assert!(p.y > -0.3 && p.y < 1.0, "cone {i} at {p:?}");
+        assert!(p.y > -0.3 && p.y < 0.5, "cone {i} at {p:?}");
     }
 }
 

@@ -1,5 +1,12 @@
-//! Stepping environments allocates nothing once warm: the Python vector environment steps
-//! thousands of cars per call, and an allocation per car and step would show.
+//! What stepping environments allocates once warm: the Python vector environment steps
+//! thousands of cars per call, and allocations per car and step would show.
+//!
+//! The cars' own physics on the track (the library's step on the track's ground) and the
+//! observation allocate nothing. Rapier's step (the chassis, barriers and props since the game
+//! moved onto Rapier) allocates a few short-lived buffers every step (measured: about 4 per
+//! env-step on the circuit, in its island solver and narrow phase, all freed within the step), which this
+//! crate cannot avoid; so the whole env-step is held to a fixed small number of allocations and
+//! to no growth of live memory, and the library part to none.
 
 use race::env::{Action, EnvConfig, StepOut, VecEnv};
 use race::track::Track;
@@ -9,19 +16,25 @@ use std::sync::Arc;
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+/// Bytes allocated minus bytes freed.
+static LIVE: AtomicUsize = AtomicUsize::new(0);
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        LIVE.fetch_add(layout.size(), Ordering::Relaxed);
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        LIVE.fetch_add(new_size, Ordering::Relaxed);
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
         // SAFETY: forwarded unchanged to the system allocator.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -32,20 +45,26 @@ static GLOBAL: Counting = Counting;
 
 /// Four environments (each with an opponent, so car–car contacts and the computer drivers
 /// run), driven into the barriers and along them: after a warm-up, 2000 steps of the four
-/// allocate only when a reused buffer grows to a new peak (a contact with more impulses than
-/// any before it), a handful of times, not once per step (8000 env-steps). Episodes never end
-/// here (a reset builds a new race).
+/// (8000 env-steps) allocate fewer than 4 times per env-step on the circuit (Rapier's step;
+/// measured 3.95) and fewer than 20 on the figure-8, where the cars plough through the cones
+/// and Rapier handles their contacts too (measured 16.2), and the live memory grows by less
+/// than 512 KiB over the 8000 env-steps (measured 47 KB and 220 KB: contact pairs made as the
+/// cars and cones meet new neighbours), so that nothing of 64 bytes or more is kept step
+/// after step. Then the library part alone, each car's own step on the
+/// track's ground and the observation, 2000 times: fewer than 10 allocations in all (a reused
+/// buffer growing to a new peak), not one per step. Episodes never end here (a reset builds a
+/// new race).
 ///
 /// The same on the figure-8, where the wheels cast against its road mesh (parry's hierarchy)
-/// and its heightfield. One test for both: the allocation counter is global, and tests run in
-/// parallel threads.
+/// and its heightfield, and cones stand in the road. One test for both: the allocation counter
+/// is global, and tests run in parallel threads.
 #[test]
-fn warm_steps_allocate_nothing() {
-    warm_steps_on(Arc::new(Track::circuit()));
-    warm_steps_on(Arc::new(Track::figure8().unwrap()));
+fn warm_steps_allocate_little() {
+    warm_steps_on(Arc::new(Track::circuit()), 4);
+    warm_steps_on(Arc::new(Track::figure8().unwrap()), 20);
 }
 
-fn warm_steps_on(track: Arc<Track>) {
+fn warm_steps_on(track: Arc<Track>, per_env_step: usize) {
     let config = EnvConfig {
         opponents: 1,
         max_steps: 1_000_000,
@@ -82,18 +101,59 @@ fn warm_steps_on(track: Arc<Track>) {
     for _ in 0..600 {
         step(&mut v);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let (before, live) = (
+        ALLOCATIONS.load(Ordering::Relaxed),
+        LIVE.load(Ordering::Relaxed),
+    );
     for _ in 0..2000 {
         step(&mut v);
     }
     let hits: u32 = v.envs().iter().map(|e| e.episode().barrier_hits).sum();
     let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let grown = LIVE.load(Ordering::Relaxed) as isize - live as isize;
+    eprintln!(
+        "{} cones: {allocations} allocations in 8000 env-steps, live memory {grown:+} bytes",
+        v.track().props.len()
+    );
     assert!(
-        allocations < 10,
+        allocations < per_env_step * 8000,
         "{allocations} allocations in 8000 env-steps"
     );
+    assert!(grown < 512 << 10, "live memory grew by {grown} bytes");
     assert!(
         hits > 0,
         "no barrier contact: the test would not cover collisions"
     );
+    // The library part: each car's own step on the track's ground, and the observation.
+    let track = v.track().clone();
+    let mut races: Vec<race::Race> = v.envs().iter().map(|e| e.race().clone()).collect();
+    let m = v.obs_len();
+    for _ in 0..100 {
+        library_part(&mut races, &track, &v, &mut obs[..m]);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..2000 {
+        library_part(&mut races, &track, &v, &mut obs[..m]);
+    }
+    let allocations = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert!(
+        allocations < 10,
+        "{allocations} allocations in 2000 steps of the library part"
+    );
+}
+
+fn library_part(races: &mut [race::Race], track: &Track, v: &VecEnv, obs: &mut [f32]) {
+    let controls = wallwheel::Controls {
+        throttle: 0.8,
+        steer: 0.2,
+        ..Default::default()
+    };
+    for r in races.iter_mut() {
+        for car in &mut r.cars {
+            let _ = car.vehicle.step(&track.ground, &controls, race::DT);
+        }
+    }
+    for e in v.envs() {
+        e.observe(obs);
+    }
 }

@@ -611,7 +611,11 @@ pub fn put_body(b: &WBody, rb: &mut RigidBody) {
         b.orientation.w,
     );
     let translation = v(b.position_ws) - rotation * rb.local_center_of_mass();
-    rb.set_position(Pose::from_parts(translation, rotation), true);
+    // A pose the body has already (the car's last step took it from Rapier) is not set again:
+    // setting it makes Rapier recompute the body's mass properties and pairs.
+    if rb.translation() != translation || *rb.rotation() != rotation {
+        rb.set_position(Pose::from_parts(translation, rotation), true);
+    }
     rb.set_linvel(v(b.velocity_ws), true);
     rb.set_angvel(v(b.angular_velocity_ws), true);
 }

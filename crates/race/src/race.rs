@@ -339,7 +339,11 @@ impl Race {
                 watchdog: (0.0, 0.0),
             });
         }
-        let world = World::new(&track, &cars.iter().map(|c| &c.vehicle).collect::<Vec<_>>(), DT);
+        let world = World::new(
+            &track,
+            &cars.iter().map(|c| &c.vehicle).collect::<Vec<_>>(),
+            DT,
+        );
         Ok(Race {
             world,
             track,
@@ -988,7 +992,10 @@ mod tests {
         for (i, p, v) in [(0, t0.pos, 15.0), (1, b, 3.0)] {
             race.cars[i]
                 .vehicle
-                .place(&race.track.ground, Placement::at(p.x, p.z).facing(h).moving(v))
+                .place(
+                    &race.track.ground,
+                    Placement::at(p.x, p.z).facing(h).moving(v),
+                )
                 .unwrap();
         }
         let along = |race: &Race, i: usize| {
@@ -1022,7 +1029,10 @@ mod tests {
             }
         }
         let steps = last.zip(first).map(|(l, f)| l - f);
-        assert!(steps.is_some_and(|n| n < 30), "the shunt lasted {steps:?} steps");
+        assert!(
+            steps.is_some_and(|n| n < 30),
+            "the shunt lasted {steps:?} steps"
+        );
         assert!(first.is_some(), "the cars never touched");
         let after = along(&race, 0) + along(&race, 1);
         let (va, vb) = (along(&race, 0), along(&race, 1));

@@ -145,7 +145,7 @@ pub struct World {
     islands: IslandManager,
     broad_phase: DefaultBroadPhase,
     narrow_phase: NarrowPhase,
-    pub bodies: RigidBodySet,
+    bodies: RigidBodySet,
     colliders: ColliderSet,
     impulse_joints: ImpulseJointSet,
     multibody_joints: MultibodyJointSet,
@@ -265,11 +265,8 @@ impl World {
                     CARS | BARRIERS | PROPS | PROP_GROUND,
                     InteractionTestMode::And,
                 ));
-            let (b, _) = {
-                let b = w.bodies.insert(body);
-                let c = w.colliders.insert_with_parent(collider, b, &mut w.bodies);
-                (b, c)
-            };
+            let b = w.bodies.insert(body);
+            w.colliders.insert_with_parent(collider, b, &mut w.bodies);
             w.props.push(b);
         }
         w
@@ -418,7 +415,9 @@ impl World {
         for h in &self.props {
             let b = &self.bodies[*h];
             let (t, q, v, w) = (b.translation(), b.rotation(), b.linvel(), b.angvel());
-            for x in [t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z] {
+            for x in [
+                t.x, t.y, t.z, q.x, q.y, q.z, q.w, v.x, v.y, v.z, w.x, w.y, w.z,
+            ] {
                 f(x);
             }
         }

@@ -294,7 +294,10 @@ fn a_car_knocks_the_cones_over() {
         race.player_speed(),
         race.race_time()
     );
-    assert!(race.cars[0].progress >= last_row + 30.0, "the car was held up");
+    assert!(
+        race.cars[0].progress >= last_row + 30.0,
+        "the car was held up"
+    );
     assert!(race.stats.prop_contacts > 0);
     assert!(
         knocked >= figure8::CONE_ROWS.len() && knocked < race.track.props.len(),

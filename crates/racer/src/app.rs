@@ -1243,7 +1243,7 @@ impl App {
             })
             .unwrap_or_default();
         format!(
-            "{{\"frames\":{},\"ticks\":{},\"sim_time\":{:.4},\"hash\":\"{:016x}\",\"player_progress\":{:.3},\"player_distance\":{:.3},\"player_max_speed\":{:.3},\"player_laps\":{},\"player_position\":{},\"finite\":{},\"barrier_contacts\":{},\"car_contacts\":{},\"resets\":{},\"cars\":{},\"model\":\"{}\",\"autopilot\":{},\"car\":\"{}\",\"track\":\"{}\",\"difficulty\":\"{}\",\"laps\":{},\"screen\":\"{}\",\"sound\":{},\"gamepad\":{},\"touch_controls\":{},\"camera\":\"{}\",\"telemetry\":{},\"frame_ms\":{:.3},\"physics_ms\":{:.4},\"smoke\":{},\"player_sectors\":[{}],\"replay_steps\":{},\"replay_match\":{},\"heading_error\":{:.3},\"player_lateral\":{:.3},\"physics_ms_max\":{:.4},\"racing_frames\":{}}}",
+            "{{\"frames\":{},\"ticks\":{},\"sim_time\":{:.4},\"hash\":\"{:016x}\",\"player_progress\":{:.3},\"player_distance\":{:.3},\"player_max_speed\":{:.3},\"player_laps\":{},\"player_position\":{},\"finite\":{},\"barrier_contacts\":{},\"car_contacts\":{},\"resets\":{},\"cars\":{},\"model\":\"{}\",\"autopilot\":{},\"car\":\"{}\",\"track\":\"{}\",\"difficulty\":\"{}\",\"laps\":{},\"screen\":\"{}\",\"sound\":{},\"gamepad\":{},\"touch_controls\":{},\"camera\":\"{}\",\"telemetry\":{},\"frame_ms\":{:.3},\"physics_ms\":{:.4},\"smoke\":{},\"player_sectors\":[{}],\"replay_steps\":{},\"replay_match\":{},\"heading_error\":{:.3},\"player_lateral\":{:.3},\"physics_ms_max\":{:.4},\"racing_frames\":{},\"props_knocked\":{}}}",
             self.frames,
             r.ticks,
             r.time,
@@ -1280,6 +1280,7 @@ impl App {
             me.projection.lateral,
             1000.0 * self.physics_max,
             self.meter.2,
+            r.props_knocked(),
         )
     }
 }

@@ -736,7 +736,10 @@ pub fn props(race: &race::Race) {
         let tip = at(0.0, h, 0.0);
         let centre = at(0.0, 0.0, 0.0);
         for k in 0..SIDES {
-            let bands = [(t, 0.4 * h, [255, 110, 20]), (0.4 * h, 0.6 * h, [245, 245, 245])];
+            let bands = [
+                (t, 0.4 * h, [255, 110, 20]),
+                (0.4 * h, 0.6 * h, [245, 245, 245]),
+            ];
             for (y0, y1, rgb) in bands {
                 let q4 = [ring(k, y0), ring(k + 1, y0), ring(k + 1, y1), ring(k, y1)];
                 let mid = (q4[0] + q4[1]) * 0.5 - centre;

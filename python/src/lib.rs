@@ -1051,14 +1051,18 @@ impl RaceEnvCore {
                 value_error("index", format!("{index}: there are {n} environments"))
             })?;
         let cars = &env.race().cars;
+        // Each car's chassis box seen from above: its centre, heading, length and width.
         let rows = Array2::from_shape_fn((cars.len(), 5), |(i, k)| {
-            let fp = race::collide::Footprint::of(&cars[i].vehicle);
+            let v = &cars[i].vehicle;
+            let (b, body) = (v.body(), &v.settings().body);
+            let centre = b.point_ws(wallwheel::Vec3::from_array(body.chassis_offset));
+            let (_, _, fwd) = b.axes_ws();
             match k {
-                0 => fp.center.x,
-                1 => fp.center.z,
-                2 => fp.fwd.x.atan2(fp.fwd.z),
-                3 => 2.0 * fp.half_len,
-                _ => 2.0 * fp.half_wid,
+                0 => centre.x,
+                1 => centre.z,
+                2 => fwd.x.atan2(fwd.z),
+                3 => body.chassis_size[2],
+                _ => body.chassis_size[0],
             }
         });
         Ok(rows.into_pyarray(py))

@@ -13,7 +13,8 @@
 //!
 //! **Colliders.** Each barrier is one compound collider of boxes, one per polyline segment,
 //! [`WALL_THICKNESS`] m thick on the outer side of the line and spanning the road's height
-//! there from [`WALL_BELOW`] m below to [`WALL_ABOVE`] m above, so that a barrier under a
+//! there (on a one-level track, the terrain's at the barrier too) from [`WALL_BELOW`] m below
+//! to [`WALL_ABOVE`] m above, so that a barrier under a
 //! bridge does not reach the deck, nor the deck's rails the road below. The boxes overlap
 //! their neighbours by [`WALL_OVERLAP`] m, so a car sliding along a barrier meets no seam.
 //! The shapes are built once per track ([`TrackShapes`]) and shared by every race on it. Cars
@@ -81,10 +82,24 @@ impl TrackShapes {
             .map(|b| {
                 let (pts, inward) = (b.points(), b.inward());
                 let m = pts.len();
-                let height = |i: usize| match b.heights() {
-                    Some(h) => h[i],
-                    // A barrier of any height: the road's height at its sample.
-                    None => track.samples[i % n].height,
+                // The heights a segment's box spans, at vertex i: on a layered track the road's
+                // under the barrier; else both the road's and the terrain's (which may rise
+                // beside the road, as on the circuit's banks), so that no car on either passes
+                // over it.
+                let height = |i: usize| -> (f64, f64) {
+                    match b.heights() {
+                        Some(h) => (h[i], h[i]),
+                        None => {
+                            let road = track.samples[i % n].height;
+                            let p = pts[i];
+                            let t = track
+                                .ground
+                                .terrain
+                                .sample(p.x, p.z)
+                                .map_or(road, |g| g.height);
+                            (road.min(t), road.max(t))
+                        }
+                    }
                 };
                 let parts: Vec<(Pose, SharedShape)> = (0..m)
                     .filter_map(|i| {
@@ -102,7 +117,8 @@ impl TrackShapes {
                             into = into.scale(-1.0);
                         }
                         let (ha, hc) = (height(i), height(j));
-                        let (lo, hi) = (ha.min(hc) - WALL_BELOW, ha.max(hc) + WALL_ABOVE);
+                        let lo = ha.0.min(hc.0) - WALL_BELOW;
+                        let hi = ha.1.max(hc.1) + WALL_ABOVE;
                         let mid = a.plus(d.scale(0.5)).minus(into.scale(0.5 * WALL_THICKNESS));
                         // Local x along the segment, local z toward the track.
                         let yaw = libm::atan2(into.x, into.z);

@@ -16,7 +16,7 @@
 use wallwheel::ground::load::{mesh_from_bytes, MeshFormat, MeshOptions};
 use wallwheel::{
     surface_below, Cast, Ground, GroundSample, Heightfield, Hit, Mesh, MeshError, Placement,
-    Surface, SurfaceKind,
+    Surface, SurfaceKind, Vec3,
 };
 
 /// A horizontal point or direction in the world XZ plane (m).
@@ -551,6 +551,18 @@ impl Ground for TrackGround {
             None => self.terrain.cast(c),
             Some(m) => wallwheel::ground::nearest([m.cast(c), self.terrain.cast(c)].into_iter()),
         }
+    }
+
+    fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
+        self.terrain.may_touch(lo, hi) || self.road.as_ref().is_some_and(|m| m.may_touch(lo, hi))
+    }
+
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        self.terrain.may_touch_above(lo, hi, up, level)
+            || self
+                .road
+                .as_ref()
+                .is_some_and(|m| m.may_touch_above(lo, hi, up, level))
     }
 
     fn sample(&self, x: f64, z: f64) -> Option<GroundSample> {

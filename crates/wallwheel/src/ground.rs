@@ -160,6 +160,16 @@ pub trait Ground {
         let _ = (lo, hi);
         true
     }
+
+    /// Whether any surface may pass through the part of the world box `[lo, hi]` (m) on the
+    /// `up` side of the plane `up·p = level` (`up` a unit vector; `level` in m): the points `p`
+    /// of the box with `up·p ≥ level`. `false` promises that no cast whose path lies in that
+    /// region meets anything (a tilted car's corner rays, which never go below its floor);
+    /// `true` promises nothing. By default [`Ground::may_touch`] of the whole box.
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        let _ = (up, level);
+        self.may_touch(lo, hi)
+    }
 }
 
 impl<G: Ground + ?Sized> Ground for &G {
@@ -168,6 +178,9 @@ impl<G: Ground + ?Sized> Ground for &G {
     }
     fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
         (**self).may_touch(lo, hi)
+    }
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        (**self).may_touch_above(lo, hi, up, level)
     }
     fn sample(&self, x: f64, z: f64) -> Option<GroundSample> {
         (**self).sample(x, z)
@@ -205,6 +218,9 @@ impl<G: Ground> Ground for World<G> {
     }
     fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
         self.ground.may_touch(lo, hi)
+    }
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        self.ground.may_touch_above(lo, hi, up, level)
     }
     fn sample(&self, x: f64, z: f64) -> Option<GroundSample> {
         self.ground.sample(x, z)
@@ -803,6 +819,43 @@ impl Heightfield {
         (ya.min(yb) - CELL_SLACK, ya.max(yb) + CELL_SLACK)
     }
 
+    /// [`Ground::may_touch`] with a further test per cell: whether a cell whose height range
+    /// overlaps the box's, and that `keep(i, j)` keeps, lies under the box. Outside the grid
+    /// there is no ground; a box over more than [`TOUCH_CELLS`] cells is taken to touch.
+    fn cells_may_touch(&self, lo: Vec3, hi: Vec3, keep: impl Fn(usize, usize) -> bool) -> bool {
+        if !self.consistent() {
+            return false;
+        }
+        let (mx, mz) = ((self.nx - 1) as f64, (self.nz - 1) as f64);
+        let (fx0, fx1) = (
+            (lo.x - self.origin_x) / self.cell,
+            (hi.x - self.origin_x) / self.cell,
+        );
+        let (fz0, fz1) = (
+            (lo.z - self.origin_z) / self.cell,
+            (hi.z - self.origin_z) / self.cell,
+        );
+        if !(fx1 >= 0.0 && fx0 <= mx && fz1 >= 0.0 && fz0 <= mz) {
+            // Off the grid, or NaN: a NaN box is left to its casts.
+            return fx0.is_nan() || fx1.is_nan() || fz0.is_nan() || fz1.is_nan();
+        }
+        let cell = |f: f64, m: f64, top: usize| (f.clamp(0.0, m) as usize).min(top);
+        let (i0, i1) = (cell(fx0, mx, self.nx - 2), cell(fx1, mx, self.nx - 2));
+        let (j0, j1) = (cell(fz0, mz, self.nz - 2), cell(fz1, mz, self.nz - 2));
+        if (i1 - i0 + 1) * (j1 - j0 + 1) > TOUCH_CELLS {
+            return true;
+        }
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let (a, b) = self.cell_range(i, j);
+                if b >= lo.y && a <= hi.y && keep(i, j) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
     /// A ray through many cells: walk the cells its (x, z) path crosses, nearest first, and stop
     /// at the first cell it meets (Amanatides–Woo).
     fn cast_ray_walk(&self, c: &Cast) -> Option<(cast::TriHit, usize)> {
@@ -912,37 +965,55 @@ impl Ground for Heightfield {
     /// highest vertex) overlaps the box's. Outside the grid there is no ground; a box over more
     /// than [`TOUCH_CELLS`] cells is taken to touch.
     fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
-        if !self.consistent() {
-            return false;
-        }
-        let (mx, mz) = ((self.nx - 1) as f64, (self.nz - 1) as f64);
-        let (fx0, fx1) = (
-            (lo.x - self.origin_x) / self.cell,
-            (hi.x - self.origin_x) / self.cell,
-        );
-        let (fz0, fz1) = (
-            (lo.z - self.origin_z) / self.cell,
-            (hi.z - self.origin_z) / self.cell,
-        );
-        if !(fx1 >= 0.0 && fx0 <= mx && fz1 >= 0.0 && fz0 <= mz) {
-            // Off the grid, or NaN: a NaN box is left to its casts.
-            return fx0.is_nan() || fx1.is_nan() || fz0.is_nan() || fz1.is_nan();
-        }
-        let cell = |f: f64, m: f64, top: usize| (f.clamp(0.0, m) as usize).min(top);
-        let (i0, i1) = (cell(fx0, mx, self.nx - 2), cell(fx1, mx, self.nx - 2));
-        let (j0, j1) = (cell(fz0, mz, self.nz - 2), cell(fz1, mz, self.nz - 2));
-        if (i1 - i0 + 1) * (j1 - j0 + 1) > TOUCH_CELLS {
-            return true;
-        }
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let (a, b) = self.cell_range(i, j);
-                if b >= lo.y && a <= hi.y {
-                    return true;
-                }
-            }
-        }
-        false
+        self.cells_may_touch(lo, hi, |_, _| true)
+    }
+
+    /// From the cells under the box as [`Ground::may_touch`], and of those only the cells that
+    /// rise above the plane within the box (exact, give or take [`CELL_SLACK`]).
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        let level = level - CELL_SLACK;
+        self.cells_may_touch(lo, hi, |i, j| {
+            let k = j * self.nx + i;
+            let (x0, z0) = (
+                self.origin_x + i as f64 * self.cell,
+                self.origin_z + j as f64 * self.cell,
+            );
+            // The part of the cell under the box, a little larger (rounding), in cell units.
+            let local = |p: f64, origin: f64| (p - origin) / self.cell;
+            let grow = CELL_SLACK / self.cell;
+            let (tx0, tx1) = (
+                (local(lo.x, x0) - grow).max(0.0),
+                (local(hi.x, x0) + grow).min(1.0),
+            );
+            let (tz0, tz1) = (
+                (local(lo.z, z0) - grow).max(0.0),
+                (local(hi.z, z0) + grow).min(1.0),
+            );
+            let (h00, h10, h01, h11) = (
+                self.heights[k],
+                self.heights[k + 1],
+                self.heights[k + self.nx],
+                self.heights[k + self.nx + 1],
+            );
+            // The surface over that part is linear on either side of the diagonal tx = tz, so
+            // its highest point along `up` is at a corner of the part or where the diagonal
+            // crosses the part's edge.
+            let above = |tx: f64, tz: f64| {
+                let (sx, sz) = if tx >= tz {
+                    (h10 - h00, h11 - h10)
+                } else {
+                    (h11 - h01, h01 - h00)
+                };
+                let (x, z) = (x0 + tx * self.cell, z0 + tz * self.cell);
+                up.x * x + up.y * (h00 + sx * tx + sz * tz) + up.z * z >= level
+            };
+            let (d0, d1) = (tx0.max(tz0), tx1.min(tz1));
+            above(tx0, tz0)
+                || above(tx1, tz0)
+                || above(tx0, tz1)
+                || above(tx1, tz1)
+                || (d0 <= d1 && (above(d0, d0) || above(d1, d1)))
+        })
     }
 
     /// Exact against the two triangles of every cell the cast can reach: a ray walks the cells
@@ -1080,6 +1151,16 @@ impl Ground for Terrain {
             #[cfg(feature = "mesh")]
             Terrain::Mesh(m) => m.may_touch(lo, hi),
             Terrain::Compound(parts) => parts.iter().any(|p| p.may_touch(lo, hi)),
+        }
+    }
+
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        match self {
+            Terrain::Plane(p) => p.may_touch_above(lo, hi, up, level),
+            Terrain::Heightfield(h) => h.may_touch_above(lo, hi, up, level),
+            #[cfg(feature = "mesh")]
+            Terrain::Mesh(m) => m.may_touch_above(lo, hi, up, level),
+            Terrain::Compound(parts) => parts.iter().any(|p| p.may_touch_above(lo, hi, up, level)),
         }
     }
 
@@ -1230,6 +1311,67 @@ mod tests {
         assert!(hills.may_touch(Vec3::new(0.0, -1.0, 0.0), Vec3::new(1.0, 2.0, 1.0)));
         // Off the grid there is no ground.
         assert!(!hills.may_touch(Vec3::new(50.0, -1.0, 0.0), Vec3::new(51.0, 1.0, 1.0)));
+    }
+
+    /// `may_touch_above` may skip casts only where none could hit: random rays, each with a
+    /// random tilted `up` and the lowest level its path reaches along it, over the rough
+    /// heightfield and a plane; every ray that hits was said to maybe touch. Rays that clear a
+    /// tilted ground (the corner rays of a car on a slope) are skipped where the box test alone
+    /// could not skip them.
+    #[test]
+    fn may_touch_above_never_hides_a_hit() {
+        let rough = Heightfield::from_fn(
+            21,
+            17,
+            0.5,
+            (-3.0, -2.0),
+            |x, z| 0.3 * libm::sin(1.7 * x) * libm::cos(2.3 * z) + 0.05 * x,
+            |_, _| Surface::ASPHALT,
+        )
+        .unwrap();
+        let grounds = [
+            Terrain::Heightfield(rough),
+            Terrain::Plane(Plane::new(0.3, Surface::ASPHALT)),
+        ];
+        let mut seed = 7;
+        let (mut hits, mut skipped, mut only_above) = (0, 0, 0);
+        for g in &grounds {
+            for _ in 0..4000 {
+                let o = Vec3::new(
+                    -3.0 + 10.0 * lcg(&mut seed),
+                    -0.6 + 1.2 * lcg(&mut seed),
+                    -2.0 + 8.0 * lcg(&mut seed),
+                );
+                let d = Vec3::new(
+                    lcg(&mut seed) - 0.5,
+                    lcg(&mut seed) - 0.5,
+                    lcg(&mut seed) - 0.5,
+                )
+                .normalize_or_zero();
+                let up = Vec3::new(
+                    0.6 * (lcg(&mut seed) - 0.5),
+                    1.0,
+                    0.6 * (lcg(&mut seed) - 0.5),
+                )
+                .normalize_or_zero();
+                let c = Cast::ray(o, d, 2.5 * lcg(&mut seed));
+                let end = o + d * c.max;
+                let (lo, hi) = (o.min(end), o.max(end));
+                let level = up.dot(o).min(up.dot(end));
+                let above = g.may_touch_above(lo, hi, up, level);
+                if g.cast(&c).is_some() {
+                    hits += 1;
+                    assert!(above, "a hit said untouched: {o:?} {d:?} up {up:?}");
+                } else if !above {
+                    skipped += 1;
+                    only_above += g.may_touch(lo, hi) as usize;
+                }
+            }
+        }
+        assert!(
+            hits > 500 && skipped > 500 && only_above > 100,
+            "{hits} hits, {skipped} skipped, {only_above} of them only by the level"
+        );
     }
 
     /// A ray cast straight down meets what `sample` says is there, on a rough heightfield: the

@@ -468,3 +468,68 @@ fn mesh_plane_and_heightfield_drive_alike() {
     assert!((h.orientation.x - k.orientation.x).abs() < 1e-6);
     assert!(h.position_ws.z > 80.0);
 }
+
+/// A ground that counts the casts made on it and passes everything else through.
+struct Counting<'a> {
+    ground: &'a Terrain,
+    casts: std::cell::Cell<usize>,
+}
+
+impl Ground for Counting<'_> {
+    fn cast(&self, c: &Cast) -> Option<Hit> {
+        self.casts.set(self.casts.get() + 1);
+        self.ground.cast(c)
+    }
+    fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
+        self.ground.may_touch(lo, hi)
+    }
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        self.ground.may_touch_above(lo, hi, up, level)
+    }
+}
+
+/// A car parked on a 10° slope of a heightfield (and on flat ground) rides on its wheels with
+/// its floor well clear of the ground: each step casts its four wheels and none of its eight
+/// chassis corners. (The box around the corner rays on a slope reaches uphill ground higher
+/// than the downhill corners, so the box test alone would cast them all; the step also once
+/// lost the corner test in its checking wrapper and cast all twelve.) Sunk 0.5 m, its floor
+/// in the ground, the corners cast again.
+#[test]
+fn a_car_riding_on_its_wheels_casts_no_chassis_corners() {
+    let slope = libm::tan(10f64.to_radians());
+    let hill = Heightfield::from_fn(
+        41,
+        41,
+        1.0,
+        (-20.0, -20.0),
+        |x, _| slope * x,
+        |_, _| Surface::ASPHALT,
+    )
+    .unwrap();
+    for (name, ground) in [
+        ("10° heightfield", Terrain::Heightfield(hill)),
+        ("flat plane", Terrain::Plane(Plane::flat())),
+    ] {
+        let counting = Counting {
+            ground: &ground,
+            casts: std::cell::Cell::new(0),
+        };
+        let mut v = parked(&counting);
+        for _ in 0..120 {
+            v.step(&counting, &brake(), DT).unwrap();
+        }
+        counting.casts.set(0);
+        for _ in 0..60 {
+            v.step(&counting, &brake(), DT).unwrap();
+        }
+        assert_eq!(counting.casts.get(), 60 * 4, "{name}");
+        // Sunk: the corners see the ground.
+        let mut b = *v.body();
+        let (_, up, _) = b.axes_ws();
+        b.position_ws -= up * 0.5;
+        v.set_body(b).unwrap();
+        counting.casts.set(0);
+        v.step(&counting, &brake(), DT).unwrap();
+        assert!(counting.casts.get() > 4, "{name}: {}", counting.casts.get());
+    }
+}

@@ -158,6 +158,12 @@ impl<G: Ground + ?Sized> Ground for Checked<'_, G> {
     fn gravity(&self) -> f64 {
         self.ground.gravity()
     }
+    fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
+        self.ground.may_touch(lo, hi)
+    }
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        self.ground.may_touch_above(lo, hi, up, level)
+    }
 }
 
 /// A state, a body or an impulse the car was given that it cannot hold: names the field, its

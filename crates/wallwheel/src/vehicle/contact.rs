@@ -16,9 +16,14 @@ pub(crate) const SPECULATIVE: f64 = 0.05;
 /// 3 cm above the ground, and its four lower corners were live rows of zero impulse every
 /// step.)
 const CORNER_SLOP: f64 = 0.01;
-/// A chassis corner's ray reaches past the corner's end point by [`SPECULATIVE`] divided by
-/// this: a floor the ray meets at a shallower angle than asin(0.2) ≈ 11.5° is seen only closer
-/// than the margin.
+/// A chassis corner's ray reaches past the corner's end point by [`CORNER_SLOP`] divided by
+/// this (5 cm): as far as a surface can lie past the end point and still be within the slop of
+/// it, for a surface the ray meets at asin(0.2) ≈ 11.5° or steeper; a shallower one is seen
+/// only closer. (The ray's end point already counts the corner's own motion; a ground that
+/// moves toward the corner — an engine's body — is seen when it is that close to the end
+/// point, a step later than a margin for its speed would see it. The margin was 25 cm, and
+/// every step the rays of a car riding on its wheels reached into the ground under it and
+/// could not be skipped.)
 const CORNER_GRAZE: f64 = 0.2;
 /// Friction of the chassis scraping the ground, as a fraction of the surface's.
 const CHASSIS_FRICTION: f64 = 0.5;
@@ -96,7 +101,10 @@ pub(crate) fn query_wheels<G: Ground + ?Sized>(
 /// hovering farther above the ground than it can close in the step makes no row).
 ///
 /// Each corner casts a ray from the chassis box's centre to where the corner will be at the end
-/// of the step, and a little past it (its [`SPECULATIVE`] margin, divided by [`CORNER_GRAZE`]).
+/// of the step, and a little past it ([`CORNER_SLOP`] divided by [`CORNER_GRAZE`]). The rays
+/// are skipped together where the ground cannot reach the part of their box above the lowest
+/// point they reach along the car's up axis ([`Ground::may_touch_above`]): a car riding on its
+/// wheels, on a slope too, casts no corner.
 /// A surface between the car and there is one the corner is inside of or would pass through:
 /// floors, walls and ceilings alike, and a corner that is already inside the world is seen from
 /// inside the car. The contact is the surface's plane at the hit, at the corner's distance from
@@ -111,24 +119,29 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
     dt: f64,
 ) -> [Option<CornerContact>; 8] {
     let centre = b.point_ws(centre_vs);
+    let (_, up, _) = b.axes_ws();
     let mut out = [None; 8];
-    // Where each corner is and where its ray ends; the box around every ray first: where the
-    // ground cannot pass through it (a car riding on its wheels), no corner casts at all.
+    // Where each corner is and where its ray ends; the box around every ray, and the lowest
+    // any ray goes along the car's up axis, first: where the ground cannot pass through the
+    // part of that box above that level (a car riding on its wheels, on a slope too), no corner
+    // casts at all.
     let mut rays = [(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0.0); 8];
     let (mut lo, mut hi) = (centre, centre);
+    let mut level = up.dot(centre);
     for (ray, c) in rays.iter_mut().zip(corners_vs) {
         let p = b.point_ws(*c);
         let vp = b.velocity_at(p);
         let to = p + vp * dt - centre;
         let length = to.length();
-        let reach = length + SPECULATIVE / CORNER_GRAZE;
+        let reach = length + CORNER_SLOP / CORNER_GRAZE;
         let dir = to.try_normalize().unwrap_or(Vec3::ZERO);
         let end = centre + dir * reach;
         lo = lo.min(end);
         hi = hi.max(end);
+        level = level.min(up.dot(end));
         *ray = (p, vp, dir, reach);
     }
-    if !ground.may_touch(lo, hi) {
+    if !ground.may_touch_above(lo, hi, up, level) {
         return out;
     }
     for (slot, &(p, vp, dir, reach)) in out.iter_mut().zip(&rays) {

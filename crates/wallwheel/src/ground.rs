@@ -1315,7 +1315,8 @@ mod tests {
 
     /// `may_touch_above` may skip casts only where none could hit: random rays, each with a
     /// random tilted `up` and the lowest level its path reaches along it, over the rough
-    /// heightfield and a plane; every ray that hits was said to maybe touch. Rays that clear a
+    /// heightfield, a plane and the heightfield's triangles as a mesh; every ray that hits was
+    /// said to maybe touch. Rays that clear a
     /// tilted ground (the corner rays of a car on a slope) are skipped where the box test alone
     /// could not skip them.
     #[test]
@@ -1329,10 +1330,13 @@ mod tests {
             |_, _| Surface::ASPHALT,
         )
         .unwrap();
-        let grounds = [
-            Terrain::Heightfield(rough),
+        #[allow(unused_mut)]
+        let mut grounds = vec![
+            Terrain::Heightfield(rough.clone()),
             Terrain::Plane(Plane::new(0.3, Surface::ASPHALT)),
         ];
+        #[cfg(feature = "mesh")]
+        grounds.push(Terrain::Mesh(Mesh::from_heightfield(&rough).unwrap()));
         let mut seed = 7;
         let (mut hits, mut skipped, mut only_above) = (0, 0, 0);
         for g in &grounds {

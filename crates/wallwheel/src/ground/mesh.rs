@@ -294,6 +294,60 @@ impl Mesh {
     }
 }
 
+/// How far (m) [`Mesh::may_touch_above`] grows its box and lowers its plane, so that rounding
+/// in the clipping never hides a triangle.
+const ABOVE_SLACK: f64 = 1e-6;
+
+/// The highest `up·p` over the part of triangle `t` inside the box `[lo, hi]` (−∞ where none
+/// of it is inside): the triangle clipped by the box's six planes (Sutherland–Hodgman; a
+/// triangle cut by six planes keeps at most nine corners), then its highest corner.
+fn clipped_highest(t: [Vec3; 3], lo: Vec3, hi: Vec3, up: Vec3) -> f64 {
+    let mut poly = [Vec3::ZERO; 9];
+    poly[..3].copy_from_slice(&t);
+    let mut n = 3;
+    // Each plane as (axis, bound, keep the side ≥ bound?).
+    let axis = |p: Vec3, k: usize| [p.x, p.y, p.z][k];
+    for (k, bound, above) in [
+        (0, lo.x, true),
+        (0, hi.x, false),
+        (1, lo.y, true),
+        (1, hi.y, false),
+        (2, lo.z, true),
+        (2, hi.z, false),
+    ] {
+        let inside = |p: Vec3| {
+            if above {
+                axis(p, k) >= bound
+            } else {
+                axis(p, k) <= bound
+            }
+        };
+        let mut out = [Vec3::ZERO; 9];
+        let mut m = 0;
+        for i in 0..n {
+            let (p, q) = (poly[i], poly[(i + 1) % n]);
+            let (pin, qin) = (inside(p), inside(q));
+            if pin {
+                out[m] = p;
+                m += 1;
+            }
+            if pin != qin && m < out.len() {
+                let (dp, dq) = (axis(p, k) - bound, axis(q, k) - bound);
+                out[m] = p + (q - p) * (dp / (dp - dq));
+                m += 1;
+            }
+        }
+        if m == 0 {
+            return f64::NEG_INFINITY;
+        }
+        (poly, n) = (out, m);
+    }
+    poly[..n]
+        .iter()
+        .map(|p| up.dot(*p))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Entry distance of the ray `o + t d` (`inv` = 1/d per axis) into the box `[lo, hi]` grown by
 /// `r`, if it enters before `best`; `f64::MAX` otherwise (the hierarchy's "no").
 #[inline]
@@ -332,6 +386,38 @@ impl Ground for Mesh {
         let aabb = Aabb::new(PVec::new(lo.x, lo.y, lo.z), PVec::new(hi.x, hi.y, hi.z));
         let touching = self.data.bvh.intersect_aabb(&aabb).next().is_some();
         touching
+    }
+
+    /// Through the hierarchy: a node whose box, cut to the query box, lies wholly below the
+    /// plane is skipped; a triangle counts when its part inside the query box rises above the
+    /// plane (exact, give or take [`ABOVE_SLACK`]: that part is the triangle clipped by the box,
+    /// a convex polygon, and `up·p` is highest at one of its corners).
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        if !(lo.is_finite() && hi.is_finite() && up.is_finite() && level.is_finite()) {
+            return true;
+        }
+        let grow = Vec3::new(ABOVE_SLACK, ABOVE_SLACK, ABOVE_SLACK);
+        let (lo, hi) = (lo - grow, hi + grow);
+        let level = level - ABOVE_SLACK;
+        // The highest `up·p` over a node's box cut to the query box (−∞ where they miss).
+        let highest = |node: &BvhNode| {
+            let (a, b) = (node.mins(), node.maxs());
+            let (a, b) = (
+                Vec3::new(a.x, a.y, a.z).max(lo),
+                Vec3::new(b.x, b.y, b.z).min(hi),
+            );
+            if a.x > b.x || a.y > b.y || a.z > b.z {
+                return f64::NEG_INFINITY;
+            }
+            let pick = |u: f64, a: f64, b: f64| u * if u >= 0.0 { b } else { a };
+            pick(up.x, a.x, b.x) + pick(up.y, a.y, b.y) + pick(up.z, a.z, b.z)
+        };
+        let mut leaves = self.data.bvh.leaves(|node| highest(node) >= level);
+        leaves.any(|k| {
+            let t = self.corners(k);
+            // Wholly below the plane (its corners are), or else its part in the box.
+            t.iter().any(|p| up.dot(*p) >= level) && clipped_highest(t, lo, hi, up) >= level
+        })
     }
 
     /// Exact against every triangle the cast's swept box reaches, nearest first through the

@@ -200,3 +200,22 @@ def test_bad_step_and_place_arguments_name_them():
         fleet.place(g, x=np.zeros(2), z=0.0)
     with pytest.raises(TypeError):
         fleet.step("ground", 1 / 60)
+
+
+def _stub_literal(name):
+    """The strings of the ``Literal[...]`` alias ``name`` in the type stubs."""
+    import ast
+    import pathlib
+
+    stub = pathlib.Path(wallwheel.__file__).with_name("_wallwheel.pyi")
+    for node in ast.parse(stub.read_text()).body:
+        if isinstance(node, ast.Assign) and node.targets[0].id == name:
+            return sorted(e.value for e in node.value.slice.elts)
+    raise AssertionError(f"{name} is not in {stub}")
+
+
+def test_the_stubs_name_every_preset_and_model():
+    # An editor completes `Vehicle(preset=...)` from the stubs' Literal types: they must list
+    # exactly what the library has.
+    assert _stub_literal("PresetName") == sorted(wallwheel.presets())
+    assert _stub_literal("ModelName") == sorted(wallwheel.models())

@@ -5,7 +5,7 @@ unknown value raises ``ValueError``; both name the argument. A missing file rais
 ``FileNotFoundError``.
 """
 
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -19,13 +19,18 @@ RACE_DT: float
 ArrayLike = Union[float, Sequence[float], npt.NDArray[Any]]
 BoolLike = Union[bool, Sequence[bool], npt.NDArray[np.bool_]]
 
+PresetName = Literal["bmw320i", "sport", "hatchback", "rally", "bench-box"]
+"""A preset's name, as ``presets()`` lists them (a test keeps the two equal)."""
+ModelName = Literal["default", "paper", "angular-velocity", "front-wheel", "pacejka"]
+"""A wheel model's name, as ``models()`` lists them (a test keeps the two equal)."""
+
 def presets() -> List[str]:
     """The library's presets by name (``bmw320i``, ``sport``, ``bench-box``, ...)."""
 
 def models() -> List[str]:
     """The wheel models: ``default``, ``paper``, ``angular-velocity``, ``front-wheel``, ``pacejka``."""
 
-def preset(name: str) -> Dict[str, Any]:
+def preset(name: PresetName) -> Dict[str, Any]:
     """A preset's settings as a dict with the library's flat keys (units and valid ranges:
     docs/scenario.md). Unknown names raise ValueError."""
 
@@ -76,8 +81,8 @@ class Vehicle:
 
     def __init__(
         self,
-        preset: str = "bmw320i",
-        model: str = "default",
+        preset: PresetName = "bmw320i",
+        model: ModelName = "default",
         settings: Optional[Dict[str, Any]] = None,
     ) -> None:
         """A car from ``preset``, its settings overridden by the keys of ``settings`` (flat
@@ -134,8 +139,8 @@ class Fleet:
     def __init__(
         self,
         n: int,
-        preset: str = "bmw320i",
-        model: str = "default",
+        preset: PresetName = "bmw320i",
+        model: ModelName = "default",
         settings: Optional[Dict[str, Any]] = None,
     ) -> None: ...
     def __len__(self) -> int: ...

@@ -573,6 +573,18 @@ impl Ground for TrackGround {
         }
     }
 
+    fn may_touch(&self, lo: Vec3, hi: Vec3) -> bool {
+        self.terrain.may_touch(lo, hi) || self.road.as_ref().is_some_and(|m| m.may_touch(lo, hi))
+    }
+
+    fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        self.terrain.may_touch_above(lo, hi, up, level)
+            || self
+                .road
+                .as_ref()
+                .is_some_and(|m| m.may_touch_above(lo, hi, up, level))
+    }
+
     fn sample(&self, x: f64, z: f64) -> Option<GroundSample> {
         let t = self.terrain.sample(x, z);
         match (&self.road, t) {

@@ -10,8 +10,6 @@
 
 mod cast;
 #[cfg(feature = "mesh-files")]
-mod gltf;
-#[cfg(feature = "mesh-files")]
 pub mod load;
 #[cfg(feature = "mesh")]
 mod mesh;

@@ -263,60 +263,162 @@ use std::io::Read as _;
 // ---------------------------------------------------------------------------------------------
 // glTF
 
+/// The glTF document of `bytes`, validated. gltf-json 1.4's validation looks up each
+/// primitive's `POSITION` accessor before checking that it exists, and panics on an index past
+/// the accessors (found by the `mesh` fuzzer): those indices are checked first.
+fn gltf_document(bytes: &[u8]) -> Result<gltf::Gltf, MeshError> {
+    use gltf::json::{mesh::Semantic, validation::Checked};
+    let format = |e: gltf::Error| MeshError::Format(format!("glTF: {e}"));
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(format)?;
+    let json = raw.document.into_json();
+    let accessors = json.accessors.len();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let Some(a) = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions))
+            else {
+                continue;
+            };
+            if a.value() >= accessors {
+                return Err(MeshError::Format(format!(
+                    "glTF: meshes[{m}].primitives[{p}].attributes.POSITION = {}: the file has \
+                     {accessors} accessors",
+                    a.value()
+                )));
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(format)?;
+    Ok(gltf::Gltf {
+        document,
+        blob: raw.blob,
+    })
+}
+
 fn gltf(
     bytes: &[u8],
     folder: Option<&Path>,
     options: &MeshOptions,
     read: ReadFile,
 ) -> Result<Soup, MeshError> {
-    use super::gltf::{Document, Mode};
-    let doc = Document::parse(bytes, folder, read)?;
-    let roots = doc.roots()?;
-    // Every mesh's triangles, counted from its accessors (which checks every primitive's
-    // references, used or not), then the scene's: instanced meshes count once per use.
-    let per_mesh = (0..doc.meshes())
-        .map(|m| {
-            (0..doc.mesh(m)?.1)
-                .try_fold(0u64, |n, p| Ok(n.saturating_add(doc.triangle_count(m, p)?)))
-        })
-        .collect::<Result<Vec<u64>, MeshError>>()?;
+    let g = gltf_document(bytes)?;
+    let doc = &g.document;
+    let mut buffers: Vec<Vec<u8>> = Vec::new();
+    for b in doc.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => g.blob.clone().ok_or_else(|| {
+                MeshError::Format(
+                    "glTF: buffer refers to a binary chunk the file does not have".into(),
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(data) = uri.strip_prefix("data:") {
+                    let (_, payload) = data.split_once(";base64,").ok_or_else(|| {
+                        MeshError::Format("glTF: a data URI that is not base64".into())
+                    })?;
+                    base64(payload)?
+                } else {
+                    let folder = folder.ok_or_else(|| {
+                        MeshError::Format(format!(
+                            "glTF: buffer \"{}\" is a separate file, and there is no folder to read it from",
+                            crate::text::shown(uri)
+                        ))
+                    })?;
+                    read(&folder.join(uri)).map_err(|e| {
+                        MeshError::Read(format!("glTF buffer \"{}\": {e}", crate::text::shown(uri)))
+                    })?
+                }
+            }
+        };
+        if (data.len() as u64) < b.length() as u64 {
+            return Err(MeshError::Format(format!(
+                "glTF: buffer {} holds {} bytes, declares {}",
+                b.index(),
+                data.len(),
+                b.length()
+            )));
+        }
+        buffers.push(data);
+    }
+    let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+        Some(scene) => scene.nodes().collect(),
+        None => doc.nodes().collect(),
+    };
+    // Count first (instanced meshes count once per use).
     let mut count: u64 = 0;
-    let mut stack: Vec<(usize, usize)> = roots.iter().map(|&n| (n, 0)).collect();
+    let mut stack: Vec<(gltf::Node, usize)> = roots.iter().map(|n| (n.clone(), 0)).collect();
     while let Some((node, depth)) = stack.pop() {
         if depth > 64 {
             return Err(MeshError::Format(
                 "glTF: nodes nested more than 64 deep".into(),
             ));
         }
-        let node = doc.node(node)?;
-        if let Some(m) = node.mesh {
-            count = count.saturating_add(per_mesh[m]);
+        if let Some(mesh) = node.mesh() {
+            for p in mesh.primitives() {
+                let n = match p.indices() {
+                    Some(a) => a.count() as u64,
+                    None => p
+                        .get(&gltf::Semantic::Positions)
+                        .map_or(0, |a| a.count() as u64),
+                };
+                count = count.saturating_add(match p.mode() {
+                    gltf::mesh::Mode::Triangles => n / 3,
+                    gltf::mesh::Mode::TriangleStrip | gltf::mesh::Mode::TriangleFan => {
+                        n.saturating_sub(2)
+                    }
+                    _ => 0,
+                });
+            }
         }
         check_count(count)?;
-        stack.extend(node.children.into_iter().map(|c| (c, depth + 1)));
+        stack.extend(node.children().map(|c| (c, depth + 1)));
     }
     let mut soup = Soup::default();
-    let mut stack: Vec<(usize, [[f64; 4]; 4])> = roots.into_iter().map(|n| (n, IDENTITY)).collect();
+    let mut stack: Vec<(gltf::Node, [[f64; 4]; 4])> =
+        roots.into_iter().map(|n| (n, IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
-        let local = doc.local_matrix(node)?.map(|c| c.map(|v| v as f64));
+        let local = node.transform().matrix().map(|c| c.map(|v| v as f64));
         let world = mat_mul(&parent, &local);
-        let node = doc.node(node)?;
-        if let Some(m) = node.mesh {
-            let (mesh_name, primitives) = doc.mesh(m)?;
-            for p in 0..primitives {
-                let prim = doc.primitive(m, p)?;
-                if prim.mode == Mode::PointsOrLines {
-                    continue;
+        if let Some(mesh) = node.mesh() {
+            for p in mesh.primitives() {
+                let triangles = match p.mode() {
+                    gltf::mesh::Mode::Triangles
+                    | gltf::mesh::Mode::TriangleStrip
+                    | gltf::mesh::Mode::TriangleFan => p.mode(),
+                    _ => continue,
+                };
+                // gltf 1.4's `read_indices` reaches `unreachable!()` on an index accessor that
+                // is not an unsigned integer (found by the `mesh` fuzzer).
+                if let Some(a) = p.indices() {
+                    use gltf::accessor::{DataType, Dimensions};
+                    let integer =
+                        matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32);
+                    if !integer || a.dimensions() != Dimensions::Scalar {
+                        return Err(MeshError::Format(format!(
+                            "glTF: meshes[{}].primitives[{}].indices: accessor {} holds {:?} {:?}, \
+                             indices must be unsigned integer scalars (U8, U16 or U32)",
+                            mesh.index(),
+                            p.index(),
+                            a.index(),
+                            a.data_type(),
+                            a.dimensions()
+                        )));
+                    }
                 }
-                let positions = &prim.positions;
-                let indices: Vec<u32> = match prim.indices {
-                    Some(i) => i,
+                let reader = p.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+                let positions: Vec<[f32; 3]> = reader
+                    .read_positions()
+                    .ok_or_else(|| MeshError::Format("glTF: a primitive without positions".into()))?
+                    .collect();
+                let indices: Vec<u32> = match reader.read_indices() {
+                    Some(i) => i.into_u32().collect(),
                     None => (0..positions.len() as u32).collect(),
                 };
-                let s = options.surface_for(&[prim.material, mesh_name, node.name]);
+                let s = options.surface_for(&[p.material().name(), mesh.name(), node.name()]);
                 let s = soup.surface_index(s)?;
                 let base = soup.vertices.len() as u64;
-                for q in positions {
+                for q in &positions {
                     let v = transform(&world, [q[0] as f64, q[1] as f64, q[2] as f64]);
                     soup.vertices.push(v * options.scale);
                 }
@@ -325,13 +427,13 @@ fn gltf(
                     soup.triangles.push([k(a), k(b), k(c)]);
                     soup.surface_of.push(s);
                 };
-                match prim.mode {
-                    Mode::Triangles => {
+                match triangles {
+                    gltf::mesh::Mode::Triangles => {
                         for t in indices.chunks_exact(3) {
                             push(t[0], t[1], t[2]);
                         }
                     }
-                    Mode::TriangleStrip => {
+                    gltf::mesh::Mode::TriangleStrip => {
                         for i in 2..indices.len() {
                             let (a, b, c) = (indices[i - 2], indices[i - 1], indices[i]);
                             if i % 2 == 0 {
@@ -349,7 +451,7 @@ fn gltf(
                 }
             }
         }
-        stack.extend(node.children.into_iter().map(|c| (c, world)));
+        stack.extend(node.children().map(|c| (c, world)));
     }
     Ok(soup)
 }
@@ -382,7 +484,7 @@ fn transform(m: &[[f64; 4]; 4], p: [f64; 3]) -> Vec3 {
 }
 
 /// Standard base64 (RFC 4648, padding optional), for glTF data URIs.
-pub(super) fn base64(s: &str) -> Result<Vec<u8>, MeshError> {
+fn base64(s: &str) -> Result<Vec<u8>, MeshError> {
     let mut out = Vec::with_capacity(s.len() / 4 * 3);
     let mut acc: u32 = 0;
     let mut bits = 0;
@@ -452,7 +554,7 @@ mod tests {
         );
     }
 
-    /// The glTF reader on broken files: scenes/meshes/overpass.glb cut at every length, and
+    /// The glTF loader on broken files: scenes/meshes/overpass.glb cut at every length, and
     /// 4000 copies with bytes of its JSON chunk replaced by JSON's punctuation and digits
     /// (a fixed pseudo-random sequence). Each is a mesh or an error, never a panic; the whole
     /// file still loads to its 216 triangles.

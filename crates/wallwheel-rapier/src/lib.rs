@@ -430,17 +430,8 @@ impl VehicleController {
         if off > 1e-9 * scale {
             return Err(ControllerError::InertiaFrame(off / scale));
         }
-        let q = b.rotation();
         let mut body = WBody::new(b.mass(), i);
-        body.position_ws = w(b.center_of_mass());
-        body.orientation = WQuat {
-            x: q.x,
-            y: q.y,
-            z: q.z,
-            w: q.w,
-        };
-        body.velocity_ws = w(b.linvel());
-        body.angular_velocity_ws = w(b.angvel());
+        copy_motion(b, &mut body);
         Ok(body)
     }
 
@@ -626,6 +617,13 @@ pub fn put_body(b: &WBody, rb: &mut RigidBody) {
 /// wallwheel's bounds) is a named error, and the car keeps its own.
 pub fn take_body(vehicle: &mut Vehicle, rb: &RigidBody) -> Result<(), ControllerError> {
     let mut b = *vehicle.body();
+    copy_motion(rb, &mut b);
+    vehicle.set_body(b).map_err(ControllerError::Body)
+}
+
+/// A Rapier body's pose and velocities onto a wallwheel body: its centre of mass, rotation,
+/// linear and angular velocity (world frame; mass and inertia untouched).
+fn copy_motion(rb: &RigidBody, b: &mut WBody) {
     let q = rb.rotation();
     b.position_ws = w(rb.center_of_mass());
     b.orientation = WQuat {
@@ -636,7 +634,6 @@ pub fn take_body(vehicle: &mut Vehicle, rb: &RigidBody) -> Result<(), Controller
     };
     b.velocity_ws = w(rb.linvel());
     b.angular_velocity_ws = w(rb.angvel());
-    vehicle.set_body(b).map_err(ControllerError::Body)
 }
 
 /// A whole wallwheel step on a ground of the caller's own, for a car whose state lives in

@@ -1249,6 +1249,18 @@ mod tests {
         ((*s >> 11) as f64) / ((1u64 << 53) as f64)
     }
 
+    /// A random start over the rough test heightfield's area (x in [−3, 7], z in [−2, 6], y
+    /// within `height` of 0) and a random unit direction.
+    fn random_ray(seed: &mut u64, height: f64) -> (Vec3, Vec3) {
+        let o = Vec3::new(
+            -3.0 + 10.0 * lcg(seed),
+            height * (2.0 * lcg(seed) - 1.0),
+            -2.0 + 8.0 * lcg(seed),
+        );
+        let d = Vec3::new(lcg(seed) - 0.5, lcg(seed) - 0.5, lcg(seed) - 0.5).normalize_or_zero();
+        (o, d)
+    }
+
     /// `may_touch` may skip casts only where none could hit: for random short rays and spheres
     /// over a plane, a tilted plane and a rough heightfield, every cast that hits lies in a box
     /// that `may_touch` says may be touched (the box around the cast's sweep). A box well clear
@@ -1273,17 +1285,7 @@ mod tests {
         let (mut hits, mut skipped) = (0, 0);
         for g in &grounds {
             for _ in 0..2000 {
-                let o = Vec3::new(
-                    -3.0 + 10.0 * lcg(&mut seed),
-                    -1.0 + 2.0 * lcg(&mut seed),
-                    -2.0 + 8.0 * lcg(&mut seed),
-                );
-                let d = Vec3::new(
-                    lcg(&mut seed) - 0.5,
-                    lcg(&mut seed) - 0.5,
-                    lcg(&mut seed) - 0.5,
-                )
-                .normalize_or_zero();
+                let (o, d) = random_ray(&mut seed, 1.0);
                 let r = if lcg(&mut seed) < 0.5 { 0.0 } else { 0.3 };
                 let c = Cast::sphere(o, d, 1.5 * lcg(&mut seed), r);
                 let end = o + d * c.max;
@@ -1341,17 +1343,7 @@ mod tests {
         let (mut hits, mut skipped, mut only_above) = (0, 0, 0);
         for g in &grounds {
             for _ in 0..4000 {
-                let o = Vec3::new(
-                    -3.0 + 10.0 * lcg(&mut seed),
-                    -0.6 + 1.2 * lcg(&mut seed),
-                    -2.0 + 8.0 * lcg(&mut seed),
-                );
-                let d = Vec3::new(
-                    lcg(&mut seed) - 0.5,
-                    lcg(&mut seed) - 0.5,
-                    lcg(&mut seed) - 0.5,
-                )
-                .normalize_or_zero();
+                let (o, d) = random_ray(&mut seed, 0.6);
                 let up = Vec3::new(
                     0.6 * (lcg(&mut seed) - 0.5),
                     1.0,

@@ -1249,6 +1249,20 @@ mod tests {
         ((*s >> 11) as f64) / ((1u64 << 53) as f64)
     }
 
+    /// The rough test heightfield of the `may_touch` tests: 20 × 16 cells of 0.5 m from
+    /// (−3, −2), hills of ±0.3 m on a 5 % slope, asphalt.
+    fn rough() -> Heightfield {
+        Heightfield::from_fn(
+            21,
+            17,
+            0.5,
+            (-3.0, -2.0),
+            |x, z| 0.3 * libm::sin(1.7 * x) * libm::cos(2.3 * z) + 0.05 * x,
+            |_, _| Surface::ASPHALT,
+        )
+        .unwrap()
+    }
+
     /// A random start over the rough test heightfield's area (x in [−3, 7], z in [−2, 6], y
     /// within `height` of 0) and a random unit direction.
     fn random_ray(seed: &mut u64, height: f64) -> (Vec3, Vec3) {
@@ -1267,15 +1281,7 @@ mod tests {
     /// of the ground is not touched, and one through it is; the plane's answer is exact.
     #[test]
     fn may_touch_never_hides_a_hit() {
-        let rough = Heightfield::from_fn(
-            21,
-            17,
-            0.5,
-            (-3.0, -2.0),
-            |x, z| 0.3 * libm::sin(1.7 * x) * libm::cos(2.3 * z) + 0.05 * x,
-            |_, _| Surface::ASPHALT,
-        )
-        .unwrap();
+        let rough = rough();
         let grounds = [
             Terrain::Plane(Plane::flat()),
             Terrain::Plane(Plane::new(0.3, Surface::ASPHALT)),
@@ -1323,15 +1329,7 @@ mod tests {
     /// could not skip them.
     #[test]
     fn may_touch_above_never_hides_a_hit() {
-        let rough = Heightfield::from_fn(
-            21,
-            17,
-            0.5,
-            (-3.0, -2.0),
-            |x, z| 0.3 * libm::sin(1.7 * x) * libm::cos(2.3 * z) + 0.05 * x,
-            |_, _| Surface::ASPHALT,
-        )
-        .unwrap();
+        let rough = rough();
         #[allow(unused_mut)]
         let mut grounds = vec![
             Terrain::Heightfield(rough.clone()),

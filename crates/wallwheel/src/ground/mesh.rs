@@ -7,7 +7,7 @@ use super::{Ground, GroundSample, Heightfield, Surface};
 use crate::math::Vec3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Vector as PVec;
-use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode, TraversalAction};
 use std::sync::Arc;
 
 /// Why a mesh could not be built or loaded. Every variant names what was wrong.
@@ -288,6 +288,20 @@ impl Mesh {
         (self.data.mins, self.data.maxs)
     }
 
+    /// Whether triangle `k`'s part inside the box `[lo, hi]` rises to `level` along `up`:
+    /// not where its corners are all below; at once where a corner above is inside the box;
+    /// else its part in the box ([`clipped_highest`]).
+    #[inline(never)]
+    fn rises_in_box(&self, k: u32, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
+        let t = self.corners(k);
+        let above = t.map(|p| up.dot(p) >= level);
+        let inside = |p: Vec3| {
+            p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z
+        };
+        (above[0] || above[1] || above[2])
+            && ((0..3).any(|i| above[i] && inside(t[i])) || clipped_highest(t, lo, hi, up) >= level)
+    }
+
     #[inline]
     fn corners(&self, k: u32) -> [Vec3; 3] {
         self.data.triangles[k as usize].map(|i| self.data.vertices[i as usize])
@@ -300,13 +314,18 @@ const ABOVE_SLACK: f64 = 1e-6;
 
 /// The highest `up·p` over the part of triangle `t` inside the box `[lo, hi]` (−∞ where none
 /// of it is inside): the triangle clipped by the box's six planes (Sutherland–Hodgman; a
-/// triangle cut by six planes keeps at most nine corners), then its highest corner.
+/// triangle cut by six planes keeps at most nine corners), then its highest corner. A plane
+/// that every corner is inside of leaves the polygon as it is and is skipped.
 fn clipped_highest(t: [Vec3; 3], lo: Vec3, hi: Vec3, up: Vec3) -> f64 {
-    let mut poly = [Vec3::ZERO; 9];
-    poly[..3].copy_from_slice(&t);
-    let mut n = 3;
+    let mut bufs = [[Vec3::ZERO; 9]; 2];
+    bufs[0][..3].copy_from_slice(&t);
+    let (mut cur, mut n) = (0, 3);
     // Each plane as (axis, bound, keep the side ≥ bound?).
-    let axis = |p: Vec3, k: usize| [p.x, p.y, p.z][k];
+    let axis = |p: Vec3, k: usize| match k {
+        0 => p.x,
+        1 => p.y,
+        _ => p.z,
+    };
     for (k, bound, above) in [
         (0, lo.x, true),
         (0, hi.x, false),
@@ -322,7 +341,11 @@ fn clipped_highest(t: [Vec3; 3], lo: Vec3, hi: Vec3, up: Vec3) -> f64 {
                 axis(p, k) <= bound
             }
         };
-        let mut out = [Vec3::ZERO; 9];
+        if bufs[cur][..n].iter().all(|&p| inside(p)) {
+            continue;
+        }
+        let [a, b] = &mut bufs;
+        let (poly, out) = if cur == 0 { (&*a, b) } else { (&*b, a) };
         let mut m = 0;
         for i in 0..n {
             let (p, q) = (poly[i], poly[(i + 1) % n]);
@@ -340,41 +363,154 @@ fn clipped_highest(t: [Vec3; 3], lo: Vec3, hi: Vec3, up: Vec3) -> f64 {
         if m == 0 {
             return f64::NEG_INFINITY;
         }
-        (poly, n) = (out, m);
+        (cur, n) = (1 - cur, m);
     }
-    poly[..n]
+    bufs[cur][..n]
         .iter()
         .map(|p| up.dot(*p))
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// Entry distance of the ray `o + t d` (`inv` = 1/d per axis) into the box `[lo, hi]` grown by
-/// `r`, if it enters before `best`; `f64::MAX` otherwise (the hierarchy's "no").
-#[inline]
-fn enter(node: &BvhNode, o: Vec3, d: Vec3, inv: Vec3, r: f64, best: f64) -> f64 {
-    let (lo, hi) = (node.mins(), node.maxs());
-    let mut t0 = 0.0f64;
-    let mut t1 = best;
-    for (o, d, inv, lo, hi) in [
-        (o.x, d.x, inv.x, lo.x - r, hi.x + r),
-        (o.y, d.y, inv.y, lo.y - r, hi.y + r),
-        (o.z, d.z, inv.z, lo.z - r, hi.z + r),
-    ] {
-        if d == 0.0 {
-            if o < lo || o > hi {
-                return f64::MAX;
-            }
-        } else {
-            let (a, b) = ((lo - o) * inv, (hi - o) * inv);
-            let (a, b) = if a < b { (a, b) } else { (b, a) };
-            t0 = t0.max(a);
-            t1 = t1.min(b);
-            if t0 > t1 {
-                return f64::MAX;
-            }
+/// The query of [`Mesh::may_touch_above`]: the box `[lo, hi]` above `level` along `up`.
+#[derive(Clone, Copy)]
+struct Above {
+    lo: Vec3,
+    hi: Vec3,
+    up: Vec3,
+    level: f64,
+    /// Whether each component of `up` is ≥ 0.
+    pos: [bool; 3],
+}
+
+impl Above {
+    fn new(lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> Above {
+        Above {
+            lo,
+            hi,
+            up,
+            level,
+            pos: [up.x >= 0.0, up.y >= 0.0, up.z >= 0.0],
         }
     }
-    t0
+
+    /// Whether a node's box cut to the query box reaches `level`: the highest `up·p` over it
+    /// is at the corner on the side each component of `up` points to; none where the boxes
+    /// miss (both have min ≤ max, so they miss where one's min passes the other's max). No
+    /// bound is NaN: the plain comparisons are `f64::max`/`min`.
+    #[inline(always)]
+    fn rises(&self, node: &BvhNode) -> bool {
+        let (a, b) = (node.mins(), node.maxs());
+        let (lo, hi) = (self.lo, self.hi);
+        if a.x > hi.x || a.y > hi.y || a.z > hi.z || lo.x > b.x || lo.y > b.y || lo.z > b.z {
+            return false;
+        }
+        let pick = |u: f64, pos: bool, a: f64, b: f64, lo: f64, hi: f64| {
+            u * if pos {
+                if hi < b {
+                    hi
+                } else {
+                    b
+                }
+            } else if lo > a {
+                lo
+            } else {
+                a
+            }
+        };
+        let (up, [px, py, pz]) = (self.up, self.pos);
+        pick(up.x, px, a.x, b.x, lo.x, hi.x)
+            + pick(up.y, py, a.y, b.y, lo.y, hi.y)
+            + pick(up.z, pz, a.z, b.z, lo.z, hi.z)
+            >= self.level
+    }
+}
+
+/// The ray `o + t d` of a cast's centre against the hierarchy's boxes grown by the cast's
+/// radius `r`: [`Slabs::enter`] is the entry distance into a box.
+struct Slabs {
+    o: Vec3,
+    d: Vec3,
+    /// 1/d per axis.
+    inv: Vec3,
+    r: f64,
+    /// Whether no component of `d` is 0 and every one of `inv` is finite: the slab test then
+    /// needs no test of `d` per axis, and the order of a slab's two distances is the sign of
+    /// `inv` (see [`Slabs::enter`]).
+    plain: bool,
+}
+
+impl Slabs {
+    fn new(o: Vec3, d: Vec3, r: f64) -> Slabs {
+        let inv = Vec3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let plain = d.x != 0.0 && d.y != 0.0 && d.z != 0.0 && inv.is_finite();
+        Slabs {
+            o,
+            d,
+            inv,
+            r,
+            plain,
+        }
+    }
+
+    /// Entry distance of the ray into the box `[lo, hi]` grown by `r`, if it enters before
+    /// `best`; `f64::MAX` otherwise (the hierarchy's "no").
+    ///
+    /// Each axis gives the distances `(lo − r − o)/d` and `(hi + r − o)/d`, the smaller one the
+    /// entry; where `d` is 0 the ray is inside the slab or never. When the ray is `plain` the
+    /// smaller one is known before they are computed: the grown box has `lo − r ≤ hi + r`
+    /// (rounding keeps the order), so the distances keep it where `inv > 0` and swap it where
+    /// `inv < 0`, and no distance is NaN (finite `inv`, finite node bounds). The entry is the
+    /// same number either way, to the bit: the first is the slab test of every ray, the second
+    /// its branch-free form for the rays whose every component is nonzero.
+    #[inline(always)]
+    fn enter(&self, node: &BvhNode, best: f64) -> f64 {
+        let (lo, hi) = (node.mins(), node.maxs());
+        let (o, inv, r) = (self.o, self.inv, self.r);
+        if self.plain {
+            // The entry and exit distances of one axis's slab, in the order `inv`'s sign gives.
+            let slab = |lo: f64, hi: f64, o: f64, inv: f64| {
+                let (near, far) = if inv > 0.0 {
+                    (lo - r, hi + r)
+                } else {
+                    (hi + r, lo - r)
+                };
+                ((near - o) * inv, (far - o) * inv)
+            };
+            let (ax, bx) = slab(lo.x, hi.x, o.x, inv.x);
+            let (ay, by) = slab(lo.y, hi.y, o.y, inv.y);
+            let (az, bz) = slab(lo.z, hi.z, o.z, inv.z);
+            // `f64::max`/`min` without their NaN handling (no NaN here): the same numbers, and
+            // only compared (a zero's sign cannot matter).
+            let max = |a: f64, b: f64| if b > a { b } else { a };
+            let min = |a: f64, b: f64| if b < a { b } else { a };
+            let t0 = max(max(max(0.0, ax), ay), az);
+            let t1 = min(min(min(best, bx), by), bz);
+            return if t0 > t1 { f64::MAX } else { t0 };
+        }
+        let d = self.d;
+        let mut t0 = 0.0f64;
+        let mut t1 = best;
+        for (o, d, inv, lo, hi) in [
+            (o.x, d.x, inv.x, lo.x - r, hi.x + r),
+            (o.y, d.y, inv.y, lo.y - r, hi.y + r),
+            (o.z, d.z, inv.z, lo.z - r, hi.z + r),
+        ] {
+            if d == 0.0 {
+                if o < lo || o > hi {
+                    return f64::MAX;
+                }
+            } else {
+                let (a, b) = ((lo - o) * inv, (hi - o) * inv);
+                let (a, b) = if a < b { (a, b) } else { (b, a) };
+                t0 = t0.max(a);
+                t1 = t1.min(b);
+                if t0 > t1 {
+                    return f64::MAX;
+                }
+            }
+        }
+        t0
+    }
 }
 
 impl Ground for Mesh {
@@ -391,7 +527,8 @@ impl Ground for Mesh {
     /// Through the hierarchy: a node whose box, cut to the query box, lies wholly below the
     /// plane is skipped; a triangle counts when its part inside the query box rises above the
     /// plane (exact, give or take [`ABOVE_SLACK`]: that part is the triangle clipped by the box,
-    /// a convex polygon, and `up·p` is highest at one of its corners).
+    /// a convex polygon, and `up·p` is highest at one of its corners). A triangle with a corner
+    /// inside the box above the plane counts without clipping.
     fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
         if !(lo.is_finite() && hi.is_finite() && up.is_finite() && level.is_finite()) {
             return true;
@@ -399,25 +536,23 @@ impl Ground for Mesh {
         let grow = Vec3::new(ABOVE_SLACK, ABOVE_SLACK, ABOVE_SLACK);
         let (lo, hi) = (lo - grow, hi + grow);
         let level = level - ABOVE_SLACK;
-        // The highest `up·p` over a node's box cut to the query box (−∞ where they miss).
-        let highest = |node: &BvhNode| {
-            let (a, b) = (node.mins(), node.maxs());
-            let (a, b) = (
-                Vec3::new(a.x, a.y, a.z).max(lo),
-                Vec3::new(b.x, b.y, b.z).min(hi),
-            );
-            if a.x > b.x || a.y > b.y || a.z > b.z {
-                return f64::NEG_INFINITY;
+        let q = Above::new(lo, hi, up, level);
+        let mut found = false;
+        self.data.bvh.traverse(|node: &BvhNode| {
+            if !q.rises(node) {
+                return TraversalAction::Prune;
             }
-            let pick = |u: f64, a: f64, b: f64| u * if u >= 0.0 { b } else { a };
-            pick(up.x, a.x, b.x) + pick(up.y, a.y, b.y) + pick(up.z, a.z, b.z)
-        };
-        let mut leaves = self.data.bvh.leaves(|node| highest(node) >= level);
-        leaves.any(|k| {
-            let t = self.corners(k);
-            // Wholly below the plane (its corners are), or else its part in the box.
-            t.iter().any(|p| up.dot(*p) >= level) && clipped_highest(t, lo, hi, up) >= level
-        })
+            let Some(k) = node.leaf_data() else {
+                return TraversalAction::Continue;
+            };
+            found = self.rises_in_box(k, lo, hi, up, level);
+            if found {
+                TraversalAction::EarlyExit
+            } else {
+                TraversalAction::Continue
+            }
+        });
+        found
     }
 
     /// Exact against every triangle the cast's swept box reaches, nearest first through the
@@ -426,13 +561,12 @@ impl Ground for Mesh {
         if !(c.max >= 0.0 && c.radius >= 0.0 && c.origin.is_finite() && c.dir.is_finite()) {
             return None;
         }
-        let (o, d, r) = (c.origin, c.dir, c.radius);
-        let inv = Vec3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+        let slabs = Slabs::new(c.origin, c.dir, c.radius);
         // The hierarchy keeps strictly better costs: a contact exactly at `max` still counts.
         let limit = c.max.next_up();
         let (k, (_, h)) = self.data.bvh.find_best(
             limit,
-            |node: &BvhNode, best: f64| enter(node, o, d, inv, r, best),
+            |node: &BvhNode, best: f64| slabs.enter(node, best),
             |leaf: u32, best: f64| {
                 let [a, b, e] = self.corners(leaf);
                 cast::triangle(c, a, b, e, best).map(|h: TriHit| (h.t, h))
@@ -533,6 +667,41 @@ mod tests {
             assert!((a.height - b.height).abs() < 1e-12);
         }
         assert!(m.sample(30.0, 0.0).is_none());
+    }
+
+    /// The slab test's branch-free form for rays with no zero component gives the entry of the
+    /// general form to the bit, on boxes the ray enters, misses, starts in, or enters late.
+    #[test]
+    fn the_plain_slab_test_is_the_general_one() {
+        let mut seed = 11;
+        let mut entered = 0;
+        for k in 0..20_000 {
+            let mut p = || 4.0 * lcg(&mut seed) - 2.0;
+            let (a, b) = (Vec3::new(p(), p(), p()), Vec3::new(p(), p(), p()));
+            let node = BvhNode::leaf(
+                Aabb::new(
+                    PVec::new(a.x.min(b.x), a.y.min(b.y), a.z.min(b.z)),
+                    PVec::new(a.x.max(b.x), a.y.max(b.y), a.z.max(b.z)),
+                ),
+                0,
+            );
+            let o = Vec3::new(p(), p(), p());
+            let d = Vec3::new(p(), p(), p()).normalize_or_zero();
+            let r = [0.0, 0.3, 1.0][k % 3];
+            let best = [f64::INFINITY, 1.0, 0.2][k % 3];
+            let plain = Slabs::new(o, d, r);
+            assert!(plain.plain);
+            let general = Slabs {
+                plain: false,
+                ..Slabs::new(o, d, r)
+            };
+            let (x, y) = (plain.enter(&node, best), general.enter(&node, best));
+            assert!(x == y, "{x} != {y} for {o:?} {d:?} {r} {best}");
+            entered += (x != f64::MAX) as usize;
+        }
+        assert!(entered > 2000 && entered < 18_000, "{entered}");
+        // A ray along an axis takes the general form.
+        assert!(!Slabs::new(Vec3::ZERO, -Vec3::Y, 0.3).plain);
     }
 
     /// Bad meshes are named errors: none, an index past the end, NaN, only slivers, too many.

@@ -832,11 +832,15 @@ impl Track {
         use crate::figure8 as f8;
         for &s in &f8::CONE_ROWS {
             let (c, t) = self.point_at(s);
+            let level = self.sample(self.index_at(s)).height;
             for &lateral in &f8::CONE_LATERALS {
                 let p = c.plus(t.left().scale(lateral));
+                // On the road's surface at this stretch's level (not a deck above it).
+                let down = Cast::ray(Vec3::new(p.x, level + 1.0, p.z), -Vec3::Y, 2.0);
+                let y = self.ground.cast(&down).map_or(level, |h| h.point_ws.y);
                 self.props.push(Prop {
                     kind: PropKind::Cone,
-                    position_ws: Vec3::new(p.x, 0.0, p.z),
+                    position_ws: Vec3::new(p.x, y, p.z),
                 });
             }
         }

@@ -18,10 +18,17 @@
 //! bridge does not reach the deck, nor the deck's rails the road below. The boxes overlap
 //! their neighbours by [`WALL_OVERLAP`] m, so a car sliding along a barrier meets no seam.
 //! The shapes are built once per track ([`TrackShapes`]) and shared by every race on it. Cars
-//! never collide with the ground (their wheels carry them); props rest on a ground plane.
+//! never collide with the ground (their wheels carry them). Props rest on the road: the plane
+//! y = 0 of its level stretches, and its raised triangles (ramps and deck, the same triangles
+//! the wheels drive on) as a Rapier triangle mesh, so a cone pushed onto a ramp or the bridge
+//! lies on it; the barriers keep the props on the road.
 //!
 //! **Tunnelling.** At 70 m/s a car moves 0.58 m per 1/120 s step; a wall is 1 m thick and a
-//! chassis 1.9 m wide, so no continuous collision detection is needed (and none is paid for).
+//! chassis 1.9 m wide, so no continuous collision detection is needed, and none is paid for:
+//! Rapier's automatic CCD of fast bodies is off (`max_ccd_substeps = 0`; it swept every flying
+//! cone through the ground's triangles). In a six-car race on the figure-8 (40 s, measured) the
+//! fastest cone moved at 39 m/s, 0.33 m a step against a 1 m barrier, and the fastest fell at
+//! 4.1 m/s, 0.034 m a step, which Rapier's speculative contacts catch on the road.
 
 use crate::race::Car;
 use crate::track::{PropKind, Track};
@@ -59,16 +66,43 @@ const BARRIERS: Group = Group::GROUP_2;
 const PROPS: Group = Group::GROUP_3;
 const PROP_GROUND: Group = Group::GROUP_4;
 
+/// Road vertices at most this high (m) lie on the level road's plane y = 0 (the props' ground).
+const LEVEL_ROAD: f64 = 0.01;
+
+/// Triangles of a wallwheel mesh as a Rapier triangle mesh, two-sided like the wheels' ground,
+/// with the internal edges fixed so that a cone sliding over a seam is not kicked up.
+fn triangle_mesh(vertices: &[wallwheel::Vec3], triangles: Vec<[u32; 3]>) -> SharedShape {
+    let vertices: Vec<Vector> = vertices
+        .iter()
+        .map(|p| Vector::new(p.x, p.y, p.z))
+        .collect();
+    SharedShape::trimesh_with_flags(
+        vertices.clone(),
+        triangles.clone(),
+        TriMeshFlags::FIX_INTERNAL_EDGES_TWO_SIDED,
+    )
+    .or_else(|_| SharedShape::trimesh(vertices, triangles))
+    .expect("a wallwheel mesh's triangles are finite and not degenerate")
+}
+
 /// A track's Rapier shapes, built once and shared (cheap to clone).
 #[derive(Clone)]
 pub struct TrackShapes {
     /// One compound per barrier.
     pub barriers: Vec<SharedShape>,
+    /// What the props rest on: the track's road mesh and terrain as triangle meshes (empty on
+    /// a track without props).
+    pub prop_ground: Vec<SharedShape>,
 }
 
 impl core::fmt::Debug for TrackShapes {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "TrackShapes({} barriers)", self.barriers.len())
+        write!(
+            f,
+            "TrackShapes({} barriers, {} prop grounds)",
+            self.barriers.len(),
+            self.prop_ground.len()
+        )
     }
 }
 
@@ -137,7 +171,34 @@ impl TrackShapes {
                 SharedShape::compound(parts)
             })
             .collect();
-        TrackShapes { barriers }
+        // The props rest on the plane of the road's level stretches (y = 0, where the
+        // figure-8 stands its cones), and on the road's triangles that rise above it (ramps and
+        // deck) as one triangle mesh: a cone lying on the level road then touches one plane
+        // (cheap) instead of the triangles under it.
+        let prop_ground = match &track.ground.road {
+            Some(road) if !track.props.is_empty() => {
+                let raised: Vec<[u32; 3]> = road
+                    .triangles()
+                    .iter()
+                    .filter(|t| {
+                        t.iter()
+                            .any(|&i| road.vertices()[i as usize].y > LEVEL_ROAD)
+                    })
+                    .copied()
+                    .collect();
+                let mut shapes = vec![SharedShape::halfspace(Vector::Y)];
+                if !raised.is_empty() {
+                    shapes.push(triangle_mesh(road.vertices(), raised));
+                }
+                shapes
+            }
+            _ if !track.props.is_empty() => vec![SharedShape::halfspace(Vector::Y)],
+            _ => Vec::new(),
+        };
+        TrackShapes {
+            barriers,
+            prop_ground,
+        }
     }
 }
 
@@ -216,6 +277,9 @@ impl World {
         let params = IntegrationParameters {
             dt,
             num_solver_iterations: SOLVER_SUBSTEPS,
+            // No continuous collision detection (Rapier's automatic CCD of fast bodies sweeps
+            // every flying cone through the ground's triangles): see the module's docs.
+            max_ccd_substeps: 0,
             ..IntegrationParameters::default()
         };
         let mut w = World {
@@ -240,6 +304,7 @@ impl World {
         let fixed = w.bodies.insert(RigidBodyBuilder::fixed());
         for shape in &track.shapes().barriers {
             let c = ColliderBuilder::new(shape.clone())
+                .mass_properties(MassProperties::default())
                 .friction(BARRIER_FRICTION)
                 .restitution(BARRIER_RESTITUTION)
                 .collision_groups(InteractionGroups::new(
@@ -250,9 +315,9 @@ impl World {
             let h = w.colliders.insert_with_parent(c, fixed, &mut w.bodies);
             w.barriers.push(h);
         }
-        if !track.props.is_empty() {
-            // The props rest on the road's plane (the figure-8 puts them on its level part).
-            let ground = ColliderBuilder::new(SharedShape::halfspace(Vector::Y))
+        for shape in &track.shapes().prop_ground {
+            let ground = ColliderBuilder::new(shape.clone())
+                .mass_properties(MassProperties::default())
                 .friction(0.8)
                 .collision_groups(InteractionGroups::new(
                     PROP_GROUND,
@@ -436,6 +501,64 @@ impl World {
             ] {
                 f(x);
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::track::{Prop, PropKind};
+    use wallwheel::{Cast, Vec3};
+
+    /// Cones dropped from half a metre onto the figure-8's road where it is not level — on the
+    /// bridge deck 7 m up, half way up a ramp, and on the road under the deck — come to rest on
+    /// that road: their base within 5 cm of the surface the wheels drive on there (a ground
+    /// plane at y = 0 would have let them fall through the deck and the ramp).
+    #[test]
+    fn cones_rest_on_the_road_they_fall_on() {
+        let mut track = Track::figure8().unwrap();
+        let bridge = track.bridge.as_ref().unwrap();
+        let (upper, lower) = (bridge.upper, bridge.lower);
+        let ramp = track
+            .samples
+            .iter()
+            .position(|t| t.height > 3.0 && t.height < 4.0)
+            .map(|k| k as f64 * track.length / track.samples.len() as f64)
+            .unwrap();
+        let first = track.props.len();
+        let mut surface = Vec::new();
+        for s in [upper, ramp, lower] {
+            let (c, _) = track.point_at(s);
+            let level = track.sample(track.index_at(s)).height;
+            let down = Cast::ray(Vec3::new(c.x, level + 1.0, c.z), -Vec3::Y, 2.0);
+            let y = track.ground.cast(&down).unwrap().point_ws.y;
+            surface.push(y);
+            track.props.push(Prop {
+                kind: PropKind::Cone,
+                position_ws: Vec3::new(c.x, y + 0.5, c.z),
+            });
+        }
+        assert!(
+            surface[0] > 6.0 && surface[1] > 2.5 && surface[2] < 0.5,
+            "{surface:?}"
+        );
+        let mut world = World::new(&track, &[], crate::race::DT);
+        for &h in &world.props[first..] {
+            world.bodies[h].wake_up(true);
+        }
+        for _ in 0..(2.0 / crate::race::DT) as usize {
+            world.step(&track.ground, &mut [], &mut [], &mut []);
+        }
+        for (k, &y) in surface.iter().enumerate() {
+            let (base, q) = world.prop_pose(first + k).unwrap();
+            let up = q.rotate(Vec3::Y);
+            assert!(up.y > 0.99, "cone {k} fell over: up {up:?}");
+            assert!(
+                (base.y - y).abs() < 0.05,
+                "cone {k}: base at {}, road at {y}",
+                base.y
+            );
         }
     }
 }

@@ -171,20 +171,22 @@ pub(crate) fn triangle(cast: &Cast, a: Vec3, b: Vec3, c: Vec3, best: f64) -> Opt
     if r == 0.0 {
         return None;
     }
+    // The edges a–b, b–c, c–a, then the corners a, b, c: each one met no later than the
+    // best so far replaces it. (Spelled out: a loop over arrays of the points copied them.)
     let mut out: Option<TriHit> = None;
     let mut lim = limit;
-    for (p0, p1) in [(a, b), (b, c), (c, a)] {
-        if let Some(h) = edge(cast, p0, p1, lim) {
-            lim = h.t;
+    let mut take = |h: Option<TriHit>, lim: &mut f64| {
+        if let Some(h) = h {
+            *lim = h.t;
             out = Some(h);
         }
-    }
-    for v in [a, b, c] {
-        if let Some(h) = corner(cast, v, lim) {
-            lim = h.t;
-            out = Some(h);
-        }
-    }
+    };
+    take(edge(cast, a, b, lim), &mut lim);
+    take(edge(cast, b, c, lim), &mut lim);
+    take(edge(cast, c, a, lim), &mut lim);
+    take(corner(cast, a, lim), &mut lim);
+    take(corner(cast, b, lim), &mut lim);
+    take(corner(cast, c, lim), &mut lim);
     out
 }
 

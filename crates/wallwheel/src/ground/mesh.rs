@@ -434,8 +434,7 @@ struct Slabs {
     inv: Vec3,
     r: f64,
     /// Whether no component of `d` is 0 and every one of `inv` is finite: the slab test then
-    /// needs no test of `d` per axis, and the order of a slab's two distances is the sign of
-    /// `inv` (see [`Slabs::enter`]).
+    /// needs no test of `d` per axis and meets no NaN (see [`Slabs::enter`]).
     plain: bool,
 }
 
@@ -456,35 +455,31 @@ impl Slabs {
     /// `best`; `f64::MAX` otherwise (the hierarchy's "no").
     ///
     /// Each axis gives the distances `(lo − r − o)/d` and `(hi + r − o)/d`, the smaller one the
-    /// entry; where `d` is 0 the ray is inside the slab or never. When the ray is `plain` the
-    /// smaller one is known before they are computed: the grown box has `lo − r ≤ hi + r`
-    /// (rounding keeps the order), so the distances keep it where `inv > 0` and swap it where
-    /// `inv < 0`, and no distance is NaN (finite `inv`, finite node bounds). The entry is the
-    /// same number either way, to the bit: the first is the slab test of every ray, the second
-    /// its branch-free form for the rays whose every component is nonzero.
+    /// entry; where `d` is 0 the ray is inside the slab or never. When the ray is `plain` no
+    /// distance is NaN (finite `inv`, finite node bounds, a radius that is not NaN), so the
+    /// axes need no test of `d`, `f64::max`/`min` need no NaN handling and one overlap test at
+    /// the end does for one per axis (the entry only grows, the exit only shrinks): the same
+    /// entry, to the bit, in a branch-free form (the general one is kept for the rays along an
+    /// axis).
     #[inline(always)]
     fn enter(&self, node: &BvhNode, best: f64) -> f64 {
         let (lo, hi) = (node.mins(), node.maxs());
         let (o, inv, r) = (self.o, self.inv, self.r);
         if self.plain {
-            // The entry and exit distances of one axis's slab, in the order `inv`'s sign gives.
+            // `f64::max`/`min` without their NaN handling (no NaN here): the same numbers, and
+            // only compared (a zero's sign cannot matter).
+            let max = |a: f64, b: f64| if a > b { a } else { b };
+            let min = |a: f64, b: f64| if a < b { a } else { b };
+            // One axis's slab: its entry and exit distances, the smaller one the entry.
             let slab = |lo: f64, hi: f64, o: f64, inv: f64| {
-                let (near, far) = if inv > 0.0 {
-                    (lo - r, hi + r)
-                } else {
-                    (hi + r, lo - r)
-                };
-                ((near - o) * inv, (far - o) * inv)
+                let (a, b) = ((lo - r - o) * inv, (hi + r - o) * inv);
+                (min(a, b), max(a, b))
             };
             let (ax, bx) = slab(lo.x, hi.x, o.x, inv.x);
             let (ay, by) = slab(lo.y, hi.y, o.y, inv.y);
             let (az, bz) = slab(lo.z, hi.z, o.z, inv.z);
-            // `f64::max`/`min` without their NaN handling (no NaN here): the same numbers, and
-            // only compared (a zero's sign cannot matter).
-            let max = |a: f64, b: f64| if b > a { b } else { a };
-            let min = |a: f64, b: f64| if b < a { b } else { a };
-            let t0 = max(max(max(0.0, ax), ay), az);
-            let t1 = min(min(min(best, bx), by), bz);
+            let t0 = max(max(max(ax, 0.0), ay), az);
+            let t1 = min(min(min(bx, best), by), bz);
             return if t0 > t1 { f64::MAX } else { t0 };
         }
         let d = self.d;

@@ -795,7 +795,12 @@ impl Race {
     ) -> Result<(), wallwheel::SettingsError> {
         let mut s = self.cars[0].vehicle.settings().clone();
         edit(&mut s);
+        let body_changed = s.body != self.cars[0].vehicle.settings().body;
         self.cars[0].vehicle.set_settings(s)?;
+        if body_changed {
+            // Rapier's body and collider follow the car's new mass, inertia and box.
+            self.world.retune_car(0, &self.cars[0].vehicle);
+        }
         self.taint_recording();
         Ok(())
     }
@@ -811,6 +816,44 @@ mod tests {
         for _ in 0..n {
             race.tick(Controls::default());
         }
+    }
+
+    /// Tuning the player's body mid-race (half as heavy again, a longer chassis box) carries
+    /// over to Rapier, which resolves the car's contacts with the walls and the other cars: its
+    /// body gets the new mass and its collider the new box. A tune that leaves the body alone
+    /// (the game's grip slider) leaves Rapier's body as it was.
+    #[test]
+    fn tuning_the_body_retunes_its_rapier_chassis() {
+        let mut race = Race::new(1, Model::Default).unwrap();
+        run(&mut race, 0.5);
+        let (mass, half) = race.world.chassis_of(0).unwrap();
+        let s = race.cars[0].vehicle.settings().body.clone();
+        assert!(
+            (mass - s.mass).abs() < 1e-9 * s.mass,
+            "{mass} vs {}",
+            s.mass
+        );
+        race.tune_player(|t| t.tyre.tyre_grip *= 0.9).unwrap();
+        assert_eq!(race.world.chassis_of(0).unwrap(), (mass, half));
+        race.tune_player(|t| {
+            t.body.mass *= 1.5;
+            t.body.chassis_size[2] += 0.4;
+        })
+        .unwrap();
+        let (mass2, half2) = race.world.chassis_of(0).unwrap();
+        assert!((mass2 - 1.5 * s.mass).abs() < 1e-9 * s.mass, "{mass2}");
+        assert!(
+            (half2[2] - (half[2] + 0.2)).abs() < 1e-12,
+            "{half2:?} after {half:?}"
+        );
+        assert_eq!(
+            race.world.chassis_of(1).unwrap().0,
+            mass,
+            "the other car is untouched"
+        );
+        // It races on: the car keeps its place and Rapier moves the heavier body.
+        run(&mut race, 1.0);
+        assert!(race.cars[0].vehicle.body().position_ws.is_finite());
     }
 
     /// Cars wait on the grid during the countdown, then the computer drivers set off.

@@ -376,6 +376,37 @@ impl World {
     }
 
     /// Forget car `i` (its body and collider leave the world); the later cars move down one.
+    /// Car `k`'s chassis after its body settings changed (mass, inertia, chassis box): the
+    /// body's mass properties and the collider's box and offset become what a car with these
+    /// settings gets from [`World::new`]; pose and velocities stay.
+    pub fn retune_car(&mut self, k: usize, car: &Vehicle) {
+        let Some(&(body, collider)) = self.chassis.get(k) else {
+            return;
+        };
+        let s = car.settings();
+        let fresh = wallwheel_rapier::chassis_collider(s);
+        if let Some(co) = self.colliders.get_mut(collider) {
+            co.set_shape(fresh.shape);
+            co.set_position_wrt_parent(fresh.position);
+        }
+        let rb = &mut self.bodies[body];
+        rb.set_additional_mass_properties(wallwheel_rapier::chassis_mass_properties(s), true);
+        rb.recompute_mass_properties_from_colliders(&self.colliders);
+        wallwheel_rapier::put_body(car.body(), rb);
+    }
+
+    /// The mass (kg) and the collider's half extents (m, chassis frame) Rapier has for car `k`.
+    pub fn chassis_of(&self, k: usize) -> Option<(f64, [f64; 3])> {
+        let &(body, collider) = self.chassis.get(k)?;
+        let half = self
+            .colliders
+            .get(collider)?
+            .shape()
+            .as_cuboid()?
+            .half_extents;
+        Some((self.bodies.get(body)?.mass(), [half.x, half.y, half.z]))
+    }
+
     pub fn remove_car(&mut self, i: usize) {
         if i < self.chassis.len() {
             let (b, _) = self.chassis.remove(i);

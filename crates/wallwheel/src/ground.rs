@@ -763,18 +763,38 @@ impl Heightfield {
         let local = |p: f64, origin: f64| (p - origin) / self.cell;
         let (tx0, tx1) = (local(x0, v00.x).max(0.0), local(x1, v00.x).min(1.0));
         let (tz0, tz1) = (local(z0, v00.z).max(0.0), local(z1, v00.z).min(1.0));
-        let reach = [tx1 - tz0 >= -SLACK, tz1 - tx0 >= -SLACK];
-        for (k, (a, b, d)) in [(v00, v10, v11), (v00, v11, v01)].into_iter().enumerate() {
-            if !reach[k] {
-                continue;
-            }
+        let mut test = |a: Vec3, b: Vec3, d: Vec3| {
             let limit = best.map_or(f64::INFINITY, |(h, _)| h.t);
             if let Some(h) = cast::triangle(c, a, b, d, limit) {
                 if best.is_none_or(|(b, _)| h.t < b.t) {
                     *best = Some((h, key));
                 }
             }
+        };
+        // The two triangles in turn (spelled out: a loop over an array of them copied it).
+        if tx1 - tz0 >= -SLACK {
+            test(v00, v10, v11);
         }
+        if tz1 - tx0 >= -SLACK {
+            test(v00, v11, v01);
+        }
+    }
+
+    /// Whether cell `(i, j)`'s height range (its lowest and highest vertex, [`Self::cell_range`])
+    /// overlaps `[y_lo, y_hi]`: some vertex is at least `y_lo` and some vertex at most `y_hi`.
+    /// The same answer as comparing the range (a NaN vertex counts in neither; `f64::min`/`max`
+    /// skip it), without building it.
+    #[inline]
+    fn cell_overlaps(&self, i: usize, j: usize, y_lo: f64, y_hi: f64) -> bool {
+        let k = j * self.nx + i;
+        let h = [
+            self.heights[k],
+            self.heights[k + 1],
+            self.heights[k + self.nx],
+            self.heights[k + self.nx + 1],
+        ];
+        (h[0] >= y_lo || h[1] >= y_lo || h[2] >= y_lo || h[3] >= y_lo)
+            && (h[0] <= y_hi || h[1] <= y_hi || h[2] <= y_hi || h[3] <= y_hi)
     }
 
     /// Lowest and highest vertex of cell `(i, j)` (m).
@@ -839,7 +859,8 @@ impl Heightfield {
             // Off the grid, or NaN: a NaN box is left to its casts.
             return fx0.is_nan() || fx1.is_nan() || fz0.is_nan() || fz1.is_nan();
         }
-        let cell = |f: f64, m: f64, top: usize| (f.clamp(0.0, m) as usize).min(top);
+        // `math::clamp` is `f64::clamp` without its check that 0 ≤ m (m ≥ 1 here).
+        let cell = |f: f64, m: f64, top: usize| (crate::math::clamp(f, 0.0, m) as usize).min(top);
         let (i0, i1) = (cell(fx0, mx, self.nx - 2), cell(fx1, mx, self.nx - 2));
         let (j0, j1) = (cell(fz0, mz, self.nz - 2), cell(fz1, mz, self.nz - 2));
         if (i1 - i0 + 1) * (j1 - j0 + 1) > TOUCH_CELLS {
@@ -847,8 +868,7 @@ impl Heightfield {
         }
         for j in j0..=j1 {
             for i in i0..=i1 {
-                let (a, b) = self.cell_range(i, j);
-                if b >= lo.y && a <= hi.y && keep(i, j) {
+                if self.cell_overlaps(i, j, lo.y, hi.y) && keep(i, j) {
                     return true;
                 }
             }
@@ -1025,7 +1045,9 @@ impl Ground for Heightfield {
         let end = c.origin + c.dir * c.max;
         let r = c.radius;
         let (mx, mz) = ((self.nx - 1) as f64, (self.nz - 1) as f64);
-        let cell_of = |p: f64, origin: f64, m: f64| ((p - origin) / self.cell).clamp(0.0, m);
+        // `math::clamp` is `f64::clamp` without its check that 0 ≤ m (m ≥ 1 here).
+        let cell_of =
+            |p: f64, origin: f64, m: f64| crate::math::clamp((p - origin) / self.cell, 0.0, m);
         let (ax, bx) = (c.origin.x.min(end.x) - r, c.origin.x.max(end.x) + r);
         let (az, bz) = (c.origin.z.min(end.z) - r, c.origin.z.max(end.z) + r);
         let (fx0, fx1) = (
@@ -1051,18 +1073,21 @@ impl Ground for Heightfield {
             let mut best = None;
             // The cell under the start first: its hit bounds the others' early.
             let first = (
-                (cell_of(c.origin.x, self.origin_x, mx) as usize).clamp(i0, i1),
-                (cell_of(c.origin.z, self.origin_z, mz) as usize).clamp(j0, j1),
+                (cell_of(c.origin.x, self.origin_x, mx) as usize)
+                    .max(i0)
+                    .min(i1),
+                (cell_of(c.origin.z, self.origin_z, mz) as usize)
+                    .max(j0)
+                    .min(j1),
             );
             let visit = |i: usize, j: usize, best: &mut Option<(cast::TriHit, usize)>| {
-                let (lo, hi) = self.cell_range(i, j);
                 // A ray's heights over this cell alone; a sphere's whole sweep.
                 let (y_lo, y_hi) = if r == 0.0 {
                     self.ray_over_cell(c, i, j)
                 } else {
                     (y_lo, y_hi)
                 };
-                if hi >= y_lo && lo <= y_hi {
+                if self.cell_overlaps(i, j, y_lo, y_hi) {
                     self.cast_cell(c, i, j, (ax, bx, az, bz), best);
                 }
             };

@@ -651,6 +651,15 @@ impl Ground {
         })
     }
 
+    /// The world as the scenario runner passes it (`World<&Terrain>`), so that the module holds
+    /// one copy of the step and placement code, not one per way of holding the terrain.
+    fn at(&self) -> World<&Terrain> {
+        World {
+            ground: &self.world.ground,
+            gravity: self.world.gravity,
+        }
+    }
+
     /// Gravitational acceleration along −Y (m/s²).
     #[wasm_bindgen(getter)]
     pub fn gravity(&self) -> f64 {
@@ -662,7 +671,7 @@ impl Ground {
     #[wasm_bindgen(unchecked_return_type = "GroundSample | undefined")]
     pub fn sample(&self, x: f64, z: f64) -> JsValue {
         use wallwheel::Ground as _;
-        let Some(s) = self.world.sample(x, z) else {
+        let Some(s) = self.at().sample(x, z) else {
             return JsValue::UNDEFINED;
         };
         let o = Object::new();
@@ -1031,7 +1040,7 @@ impl Vehicle {
     ) -> Result<(), JsValue> {
         let p = placement_from(&placement.unwrap_or(JsValue::UNDEFINED), "placement")?;
         self.inner
-            .place(&ground.world, p)
+            .place(&ground.at(), p)
             .map_err(|e| place_error(e, "placement"))
     }
 
@@ -1047,7 +1056,7 @@ impl Vehicle {
     ) -> Result<(), JsValue> {
         let c = controls_from(&controls, "controls")?;
         self.inner
-            .step(&ground.world, &c, dt)
+            .step(&ground.at(), &c, dt)
             .map_err(|e| step_error(e, "controls"))
     }
 
@@ -1262,7 +1271,7 @@ impl Fleet {
             .vehicles_mut()
             .get_mut(index)
             .ok_or_else(|| out_of_range("index", index, &format!("in [0, {n})")))?;
-        car.place(&ground.world, p)
+        car.place(&ground.at(), p)
             .map_err(|e| place_error(e, "placement"))
     }
 
@@ -1286,7 +1295,7 @@ impl Fleet {
             .enumerate()
             .map(|(i, c)| controls_from(&c, &format!("controls[{i}]")))
             .collect::<Result<Vec<_>, _>>()?;
-        self.inner.step(&ground.world, &c, dt).map_err(|e| match e {
+        self.inner.step(&ground.at(), &c, dt).map_err(|e| match e {
             wallwheel::FleetStepError::Car { index, error } => {
                 step_error(error, &format!("controls[{index}]"))
             }

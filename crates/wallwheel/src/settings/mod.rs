@@ -2,9 +2,10 @@
 //!
 //! [`VehicleSettings`] is grouped by what each part of the car does: [`BodySettings`],
 //! [`SuspensionSettings`], [`SteeringSettings`], [`DrivetrainSettings`], [`BrakeSettings`],
-//! [`AssistSettings`], [`WallSettings`], [`TyreSettings`] and [`SolverSettings`]. The groups are
-//! flattened for serde, so a scenario file's `[vehicle]` table and the bindings' settings
-//! dictionaries keep one flat list of keys (`mass`, `mu_max`, `gear_ratios`, …). Every field
+//! [`AssistSettings`], [`WallSettings`], [`TyreSettings`] and [`SolverSettings`]. Serde sees
+//! one flat map of keys (`mass`, `mu_max`, `gear_ratios`, …: [`KEYS`]), so a scenario file's
+//! `[vehicle]` table and the bindings' settings dictionaries keep one flat list; missing keys
+//! keep the bmw320i's values. Every field
 //! documents its unit and valid range; [`VehicleSettings::validate`] checks all of them, then the
 //! rules that tie fields together, and names the first field that breaks one.
 
@@ -144,31 +145,21 @@ pub enum WallKind {
 /// The settings of one car. Vehicle frame: +Z forward, +Y up, +X left, origin at the centre of
 /// mass. Wheels: 0 front-left, 1 front-right, 2 rear-left, 3 rear-right; the front pair steers,
 /// all four brake, the rear pair takes the handbrake.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct VehicleSettings {
-    #[serde(flatten)]
     pub body: BodySettings,
-    #[serde(flatten)]
     pub suspension: SuspensionSettings,
-    #[serde(flatten)]
     pub steering: SteeringSettings,
-    #[serde(flatten)]
     pub drivetrain: DrivetrainSettings,
-    #[serde(flatten)]
     pub brakes: BrakeSettings,
-    #[serde(flatten)]
     pub assists: AssistSettings,
-    #[serde(flatten)]
     pub wall: WallSettings,
-    #[serde(flatten)]
     pub tyre: TyreSettings,
-    #[serde(flatten)]
     pub solver: SolverSettings,
 }
 
 /// The body, its aerodynamics, and the wheels' places and sizes.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct BodySettings {
     /// Mass (kg), [1, 1e6].
     pub mass: f64,
@@ -204,8 +195,7 @@ pub struct BodySettings {
 }
 
 /// How the wheels hang from the body.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SuspensionSettings {
     /// Suspension or rigid wheels.
     pub contact: Contact,
@@ -227,8 +217,7 @@ pub struct SuspensionSettings {
 }
 
 /// The front wheels' steering.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SteeringSettings {
     /// Largest front-wheel steering angle (rad), (0, 1.2].
     pub max_steer: f64,
@@ -243,8 +232,7 @@ pub struct SteeringSettings {
 /// Engine speed relates to the driven wheels' speed through the total ratio
 /// `gear_ratios[gear − 1] × final_drive`; torque at the wheels is engine torque × total ratio ×
 /// `driveline_efficiency`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DrivetrainSettings {
     /// Which axles the engine drives.
     pub drive: Drive,
@@ -310,8 +298,7 @@ pub struct DrivetrainSettings {
 
 /// The brakes, as torques on the wheels. Forces are given at the tyre radius: a wheel's brake
 /// torque is its share of the force × `wheel_radius`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct BrakeSettings {
     /// Total brake force at full pedal over all four wheels, at the tyre radius (N), [0, 1e6].
     /// Never reverses a wheel.
@@ -323,8 +310,7 @@ pub struct BrakeSettings {
 }
 
 /// Driver assists, each switchable here (the car has it) and per step in [`Controls`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct AssistSettings {
     /// Anti-lock brakes: a braked wheel never turns slower than `(1 − abs_slip)` times the
     /// speed of its contact point.
@@ -347,8 +333,7 @@ pub struct AssistSettings {
 }
 
 /// The imaginary wall (eq. 6–8) and the default mode's additions to it (docs/model.md §3).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct WallSettings {
     /// The lateral tyre of the default model: the compliant wall or the soft (μ(v)) wall.
     pub wall: WallKind,
@@ -371,8 +356,7 @@ pub struct WallSettings {
 }
 
 /// The tyres' grip.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct TyreSettings {
     /// Cap each wheel's combined impulse by the friction circle |J| ≤ μ_s N.
     pub friction_limit: bool,
@@ -404,13 +388,160 @@ pub struct TyreSettings {
 }
 
 /// The sequential-impulse solve.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SolverSettings {
     /// Sequential-impulse iterations of the four-wheel solve, [1, 64]. 1 = no iteration.
     pub solver_iterations: u32,
     /// Carry last step's impulses into this step's solve (warm start).
     pub warm_start: bool,
+}
+
+/// The types of the settings' fields: one way to read and write each (a key's value goes through
+/// the code of its type, not a copy of it per key).
+macro_rules! field_types {
+    ($($name:ident($ty:ty)),* $(,)?) => {
+        /// A setting's field, by the type of its value.
+        enum FieldRef<'a> { $($name(&'a $ty)),* }
+        /// A setting's field to write, by the type of its value.
+        enum FieldMut<'a> { $($name(&'a mut $ty)),* }
+        $(
+            impl<'a> From<&'a $ty> for FieldRef<'a> {
+                fn from(v: &'a $ty) -> Self {
+                    FieldRef::$name(v)
+                }
+            }
+            impl<'a> From<&'a mut $ty> for FieldMut<'a> {
+                fn from(v: &'a mut $ty) -> Self {
+                    FieldMut::$name(v)
+                }
+            }
+        )*
+        impl Serialize for FieldRef<'_> {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                match self { $(FieldRef::$name(v) => v.serialize(s)),* }
+            }
+        }
+        impl FieldMut<'_> {
+            /// The map's next value into the field.
+            fn read<'de, A: serde::de::MapAccess<'de>>(self, map: &mut A) -> Result<(), A::Error> {
+                match self { $(FieldMut::$name(v) => *v = map.next_value()?),* }
+                Ok(())
+            }
+        }
+    };
+}
+field_types!(
+    F64(f64),
+    Bool(bool),
+    U32(u32),
+    Triple([f64; 3]),
+    Points(Vec<[f64; 2]>),
+    List(Vec<f64>),
+    Contact(Contact),
+    Drive(Drive),
+    Differential(Differential),
+    Transmission(Transmission),
+    WallKind(WallKind),
+);
+
+/// The flat keys: each group's fields, in order, written once. From this list come [`KEYS`] and
+/// serde's view of [`VehicleSettings`], a flat map (no `#[serde(flatten)]`, which buffers every
+/// value through serde's `Content` and made a tenth of the JS package's wasm): serialised key
+/// by key; deserialised onto the bmw320i's settings, each key read into its field, other keys
+/// ignored ([`VehicleSettings::with_keys`] refuses them by name).
+macro_rules! flat_keys {
+    ($($group:ident: $ty:ident { $($field:ident),* $(,)? })*) => {
+        /// Every settings key, in the order of the groups' fields (`mass` … `warm_start`).
+        pub const KEYS: &[&str] = &[$($(stringify!($field)),*),*];
+
+        /// Every field is in the list: destructured without `..`, a missing one does not compile.
+        #[allow(dead_code)]
+        fn every_field_has_a_key(s: &VehicleSettings) {
+            $(let $ty { $($field: _),* } = &s.$group;)*
+        }
+
+        impl VehicleSettings {
+            fn field(&self, key: &str) -> Option<FieldRef<'_>> {
+                match key {
+                    $($(stringify!($field) => Some((&self.$group.$field).into()),)*)*
+                    _ => None,
+                }
+            }
+
+            fn field_mut(&mut self, key: &str) -> Option<FieldMut<'_>> {
+                match key {
+                    $($(stringify!($field) => Some((&mut self.$group.$field).into()),)*)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+impl Serialize for VehicleSettings {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = s.serialize_map(Some(KEYS.len()))?;
+        for key in KEYS {
+            map.serialize_entry(key, &self.field(key).expect("every key names a field"))?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for VehicleSettings {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Flat;
+        impl<'de> serde::de::Visitor<'de> for Flat {
+            type Value = VehicleSettings;
+            fn expecting(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str("struct VehicleSettings")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> Result<VehicleSettings, A::Error> {
+                let mut s = VehicleSettings::bmw320i();
+                while let Some(key) = map.next_key::<String>()? {
+                    match s.field_mut(&key) {
+                        Some(field) => field.read(&mut map)?,
+                        None => {
+                            map.next_value::<serde::de::IgnoredAny>()?;
+                        }
+                    }
+                }
+                Ok(s)
+            }
+        }
+        d.deserialize_map(Flat)
+    }
+}
+
+flat_keys! {
+    body: BodySettings {
+        mass, inertia, chassis_size, chassis_offset, cg_to_front, cg_to_rear, track_front,
+        track_rear, wheel_radius, wheel_inertia, drag, downforce, downforce_front,
+    }
+    suspension: SuspensionSettings {
+        contact, mount_height, suspension_rest_length, suspension_stiffness, suspension_damping,
+        anti_roll_front, anti_roll_rear,
+    }
+    steering: SteeringSettings { max_steer, steer_rate, ackermann }
+    drivetrain: DrivetrainSettings {
+        drive, torque_curve, idle_rpm, redline_rpm, engine_inertia, engine_braking, engine_power,
+        clutch_torque, gear_ratios, reverse_ratio, final_drive, driveline_efficiency,
+        transmission, shift_up_rpm, shift_down_rpm, shift_time, front_diff, front_diff_bias,
+        rear_diff, rear_diff_bias, centre_diff, centre_diff_bias, centre_split, top_speed,
+        reverse_top_speed,
+    }
+    brakes: BrakeSettings { brake_force, brake_bias, handbrake_force }
+    assists: AssistSettings { abs, abs_slip, tcs, tcs_slip, esc, esc_threshold, esc_gain }
+    wall: WallSettings { wall, mu_max, v_theta, mu_min, step_invariant, dt_ref, rest_hold, rest_speed }
+    tyre: TyreSettings {
+        friction_limit, tyre_grip, skid_speed, sliding_friction, rolling_resistance,
+        cornering_stiffness, longitudinal_stiffness, pacejka_c, pacejka_mu, pacejka_e, pacejka_k,
+    }
+    solver: SolverSettings { solver_iterations, warm_start }
 }
 
 /// The default of each group is the bmw320i's.
@@ -894,6 +1025,52 @@ mod tests {
             let msg = e.to_string();
             assert!(msg.contains(field) && msg.contains("must be"), "{msg}");
         }
+    }
+
+    /// Serde sees one flat map of exactly [`KEYS`]; every preset comes back from it unchanged,
+    /// a key left out keeps the bmw320i's value, and a wrong type names serde's expectation.
+    #[cfg(feature = "scenario")]
+    #[test]
+    fn settings_are_one_flat_map_of_their_keys() {
+        for name in PRESETS {
+            let s = VehicleSettings::preset(name).unwrap();
+            let t = s.to_table();
+            assert_eq!(t.len(), KEYS.len(), "{name}");
+            assert!(KEYS.iter().all(|k| t.contains_key(*k)), "{name}");
+            let back = VehicleSettings::deserialize(toml::Value::Table(t)).unwrap();
+            assert_eq!(back, s, "{name}");
+        }
+        let mut one = toml::Table::new();
+        one.insert("mass".into(), toml::Value::Integer(900));
+        let s = VehicleSettings::deserialize(toml::Value::Table(one)).unwrap();
+        let mut want = VehicleSettings::bmw320i();
+        want.body.mass = 900.0;
+        assert_eq!(s, want);
+        let sport = VehicleSettings::preset("sport").unwrap();
+        let bad = toml::Value::String("heavy".into());
+        match sport.with_keys(&[("mass", &bad)]) {
+            Err(KeyError::Type { key, message }) => {
+                assert_eq!(key, "mass");
+                assert_eq!(message, "invalid type: string \"heavy\", expected f64");
+            }
+            other => panic!("{other:?}"),
+        }
+        let both = toml::Value::String("both".into());
+        match sport.with_keys(&[("drive", &both)]) {
+            Err(KeyError::Type { message, .. }) => {
+                assert!(message.starts_with("unknown variant `both`"), "{message}")
+            }
+            other => panic!("{other:?}"),
+        }
+        let two = toml::Value::Float(2.0);
+        assert_eq!(
+            sport.with_keys(&[("mas", &two)]),
+            Err(KeyError::Unknown("mas".into()))
+        );
+        let grip = toml::Value::Float(1.1);
+        let s = sport.with_keys(&[("tyre_grip", &grip)]).unwrap();
+        assert_eq!(s.tyre.tyre_grip, 1.1);
+        assert_eq!(s.body, sport.body);
     }
 
     /// A shift-down speed so high that the engine would fall below it right after shifting up

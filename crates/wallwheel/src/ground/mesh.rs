@@ -291,7 +291,7 @@ impl Mesh {
     /// Whether triangle `k`'s part inside the box `[lo, hi]` rises to `level` along `up`:
     /// not where its corners are all below; at once where a corner above is inside the box;
     /// else its part in the box ([`clipped_highest`]).
-    #[inline(never)]
+    #[inline]
     fn rises_in_box(&self, k: u32, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
         let t = self.corners(k);
         let above = t.map(|p| up.dot(p) >= level);

@@ -655,7 +655,7 @@ impl Cx<'_> {
         &self,
         v: &Spanned<f64>,
         field: &str,
-        ok: impl Fn(f64) -> bool,
+        ok: fn(f64) -> bool,
         expected: &str,
     ) -> Result<f64, ScenarioError> {
         let x = *v.get_ref();
@@ -1133,7 +1133,7 @@ impl Fields<'_, '_> {
         &mut self,
         key: &str,
         default: Option<f64>,
-        ok: impl Fn(f64) -> bool,
+        ok: fn(f64) -> bool,
         expected: &str,
     ) -> Result<f64, ScenarioError> {
         let Some(v) = self.get(key).cloned() else {

@@ -702,7 +702,9 @@ impl VehicleSettings {
     }
 }
 
-/// `Ok` when `ok` holds and `v` is finite; else the error naming `field`.
+/// `Ok` when `ok` holds and `v` is finite; else the error naming `field`. Not inlined: each of
+/// the checks is a call, not a copy of the error's formatting (20 KB of the JS package's wasm).
+#[inline(never)]
 fn check(
     field: &'static str,
     v: f64,

@@ -780,19 +780,25 @@ impl Heightfield {
         }
     }
 
+    /// The heights of cell `(i, j)`'s corners (m): (i, j), (i + 1, j), (i, j + 1), (i + 1, j + 1).
+    #[inline]
+    fn cell_heights(&self, i: usize, j: usize) -> [f64; 4] {
+        let k = j * self.nx + i;
+        [
+            self.heights[k],
+            self.heights[k + 1],
+            self.heights[k + self.nx],
+            self.heights[k + self.nx + 1],
+        ]
+    }
+
     /// Whether cell `(i, j)`'s height range (its lowest and highest vertex, [`Self::cell_range`])
     /// overlaps `[y_lo, y_hi]`: some vertex is at least `y_lo` and some vertex at most `y_hi`.
     /// The same answer as comparing the range (a NaN vertex counts in neither; `f64::min`/`max`
     /// skip it), without building it.
     #[inline]
     fn cell_overlaps(&self, i: usize, j: usize, y_lo: f64, y_hi: f64) -> bool {
-        let k = j * self.nx + i;
-        let h = [
-            self.heights[k],
-            self.heights[k + 1],
-            self.heights[k + self.nx],
-            self.heights[k + self.nx + 1],
-        ];
+        let h = self.cell_heights(i, j);
         (h[0] >= y_lo || h[1] >= y_lo || h[2] >= y_lo || h[3] >= y_lo)
             && (h[0] <= y_hi || h[1] <= y_hi || h[2] <= y_hi || h[3] <= y_hi)
     }
@@ -800,13 +806,7 @@ impl Heightfield {
     /// Lowest and highest vertex of cell `(i, j)` (m).
     #[inline]
     fn cell_range(&self, i: usize, j: usize) -> (f64, f64) {
-        let k = j * self.nx + i;
-        let h = [
-            self.heights[k],
-            self.heights[k + 1],
-            self.heights[k + self.nx],
-            self.heights[k + self.nx + 1],
-        ];
+        let h = self.cell_heights(i, j);
         (
             h[0].min(h[1]).min(h[2].min(h[3])),
             h[0].max(h[1]).max(h[2].max(h[3])),

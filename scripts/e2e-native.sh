@@ -184,10 +184,13 @@ node -e '
   const [file, car, settings, log] = process.argv.slice(1);
   const r = JSON.parse(fs.readFileSync(file, "utf8"));
   const s = fs.readFileSync(settings, "utf8");
-  // The race in between, from its status lines (one a second).
-  const race = fs.readFileSync(log, "utf8").split("\n")
+  // The race in between, from its status lines (one a second): race, pause and confirm
+  // screens up to the last one with physics steps. The quit confirmation at the end is over the
+  // menu (0 steps, the showcase grid), and a status line falls on it or not by timing.
+  const shown = fs.readFileSync(log, "utf8").split("\n")
     .filter((l) => l.startsWith("RACER_STATUS ")).map((l) => JSON.parse(l.slice(13)))
     .filter((x) => x.screen === "race" || x.screen === "pause" || x.screen === "confirm");
+  const race = shown.slice(0, shown.map((x) => x.ticks > 0).lastIndexOf(true) + 1);
   const fail = [];
   const ok = (c, m) => { console.error((c ? "ok   " : "FAIL ") + "menu: " + m); if (!c) fail.push(m); };
   ok(r.screen === "confirm", `quit through its confirmation (on ${r.screen})`);

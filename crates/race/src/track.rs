@@ -836,8 +836,7 @@ impl Track {
             for &lateral in &f8::CONE_LATERALS {
                 let p = c.plus(t.left().scale(lateral));
                 // On the road's surface at this stretch's level (not a deck above it).
-                let down = Cast::ray(Vec3::new(p.x, level + 1.0, p.z), -Vec3::Y, 2.0);
-                let y = self.ground.cast(&down).map_or(level, |h| h.point_ws.y);
+                let y = self.ground.height_under(p.x, level, p.z).unwrap_or(level);
                 self.props.push(Prop {
                     kind: PropKind::Cone,
                     position_ws: Vec3::new(p.x, y, p.z),

@@ -90,8 +90,8 @@ fn triangle_mesh(vertices: &[wallwheel::Vec3], triangles: Vec<[u32; 3]>) -> Shar
 pub struct TrackShapes {
     /// One compound per barrier.
     pub barriers: Vec<SharedShape>,
-    /// What the props rest on: the track's road mesh and terrain as triangle meshes (empty on
-    /// a track without props).
+    /// What the props rest on: the level road's plane y = 0 and the road's raised triangles
+    /// as one triangle mesh (empty on a track without props).
     pub prop_ground: Vec<SharedShape>,
 }
 
@@ -175,8 +175,10 @@ impl TrackShapes {
         // figure-8 stands its cones), and on the road's triangles that rise above it (ramps and
         // deck) as one triangle mesh: a cone lying on the level road then touches one plane
         // (cheap) instead of the triangles under it.
-        let prop_ground = match &track.ground.road {
-            Some(road) if !track.props.is_empty() => {
+        let mut prop_ground = Vec::new();
+        if !track.props.is_empty() {
+            prop_ground.push(SharedShape::halfspace(Vector::Y));
+            if let Some(road) = &track.ground.road {
                 let raised: Vec<[u32; 3]> = road
                     .triangles()
                     .iter()
@@ -186,15 +188,11 @@ impl TrackShapes {
                     })
                     .copied()
                     .collect();
-                let mut shapes = vec![SharedShape::halfspace(Vector::Y)];
                 if !raised.is_empty() {
-                    shapes.push(triangle_mesh(road.vertices(), raised));
+                    prop_ground.push(triangle_mesh(road.vertices(), raised));
                 }
-                shapes
             }
-            _ if !track.props.is_empty() => vec![SharedShape::halfspace(Vector::Y)],
-            _ => Vec::new(),
-        };
+        }
         TrackShapes {
             barriers,
             prop_ground,
@@ -375,7 +373,6 @@ impl World {
         self.chassis.push((body, c));
     }
 
-    /// Forget car `i` (its body and collider leave the world); the later cars move down one.
     /// Car `k`'s chassis after its body settings changed (mass, inertia, chassis box): the
     /// body's mass properties and the collider's box and offset become what a car with these
     /// settings gets from [`World::new`]; pose and velocities stay.
@@ -407,6 +404,7 @@ impl World {
         Some((self.bodies.get(body)?.mass(), [half.x, half.y, half.z]))
     }
 
+    /// Forget car `i` (its body and collider leave the world); the later cars move down one.
     pub fn remove_car(&mut self, i: usize) {
         if i < self.chassis.len() {
             let (b, _) = self.chassis.remove(i);
@@ -540,7 +538,7 @@ impl World {
 mod tests {
     use super::*;
     use crate::track::{Prop, PropKind};
-    use wallwheel::{Cast, Vec3};
+    use wallwheel::Vec3;
 
     /// Cones dropped from half a metre onto the figure-8's road where it is not level — on the
     /// bridge deck 7 m up, half way up a ramp, and on the road under the deck — come to rest on
@@ -562,8 +560,7 @@ mod tests {
         for s in [upper, ramp, lower] {
             let (c, _) = track.point_at(s);
             let level = track.sample(track.index_at(s)).height;
-            let down = Cast::ray(Vec3::new(c.x, level + 1.0, c.z), -Vec3::Y, 2.0);
-            let y = track.ground.cast(&down).unwrap().point_ws.y;
+            let y = track.ground.height_under(c.x, level, c.z).unwrap();
             surface.push(y);
             track.props.push(Prop {
                 kind: PropKind::Cone,

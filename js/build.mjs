@@ -5,7 +5,8 @@
 //     under ${CARGO_HOME:-~/.cargo}/tools/wasm-bindgen-cli-VERSION, else it installs it there
 //     (`cargo install`, about 4 minutes, once per machine);
 //  2. `cargo build --profile wasm-release -p wallwheel-js --target wasm32-unknown-unknown`
-//     (release with fat LTO and one codegen unit, no debug info: Cargo.toml);
+//     (release with fat LTO and one codegen unit, no debug info: Cargo.toml), with LLVM's
+//     inlining threshold lowered to 100 for the wasm target;
 //  3. `wasm-bindgen --target web`, with the glue's fallback of fetching a .wasm file next to it
 //     removed (the module is embedded, so bundlers find no asset to resolve);
 //  4. `wasm-opt -O3` (binaryen, from npm): smaller and faster; the tests check that every scene
@@ -88,7 +89,10 @@ function tsInterface(name, doc, obj) {
 const bindgenVersion = locked("wasm-bindgen");
 const bindgen = wasmBindgen(bindgenVersion);
 spawnSync("rustup", ["target", "add", "wasm32-unknown-unknown"], { stdio: "ignore" });
-run("cargo", ["build", "--profile", "wasm-release", "-p", "wallwheel-js", "--target", "wasm32-unknown-unknown"]);
+// LLVM's inlining threshold at 100 instead of opt-level 3's 225: 2.7 % smaller gzipped, the step
+// as fast (README, "Size and speed").
+const rustflags = 'target.wasm32-unknown-unknown.rustflags=["-Cllvm-args=-inline-threshold=100"]';
+run("cargo", ["--config", rustflags, "build", "--profile", "wasm-release", "-p", "wallwheel-js", "--target", "wasm32-unknown-unknown"]);
 const wasmIn = path.join(target, "wasm32-unknown-unknown", "wasm-release", "wallwheel_js.wasm");
 
 const out = fs.mkdtempSync(path.join(os.tmpdir(), "wallwheel-js-"));

@@ -1,5 +1,8 @@
 //! Instructions per environment step (for callgrind: `--toggle-collect=*measured_steps*`):
-//! `cargo run --release -p race --example env_steps [N] [STEPS] [TRACK]`.
+//! `cargo run --release -p race --example env_steps [N] [STEPS] [TRACK] [hash]`.
+//! With `hash`, it then runs the same environments again from their reset, one step at a time
+//! outside the measured function, and prints a hash of every step's observations, rewards,
+//! terminations and truncations (to check that a change leaves the env's numbers bit-identical).
 use race::env::{Action, EnvConfig, StepOut, VecEnv};
 use race::track::Track;
 use std::sync::Arc;
@@ -40,6 +43,7 @@ fn main() {
         vec![false; n],
     );
     v.reset(Some(1), &mut out.0).unwrap();
+    let fresh = v.clone();
     let actions: Vec<Action> = (0..n)
         .map(|i| Action {
             steer: 0.1 * (i % 5) as f64 - 0.2,
@@ -56,4 +60,28 @@ fn main() {
         1e6 * s / (n * steps) as f64,
         (n * steps) as f64 / s
     );
+    if a.get(4).map(|s| s.as_str()) == Some("hash") {
+        let mut v = fresh;
+        v.reset(Some(1), &mut out.0).unwrap();
+        // FNV-1a over the bits of every output of every step.
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+            }
+        };
+        for o in &out.0 {
+            eat(o.to_bits() as u64);
+        }
+        for _ in 0..100 + steps {
+            measured_steps(&mut v, &actions, 1, &mut out);
+            out.0.iter().for_each(|o| eat(o.to_bits() as u64));
+            out.1.iter().for_each(|r| eat(r.to_bits()));
+            out.2
+                .iter()
+                .zip(&out.3)
+                .for_each(|(te, tr)| eat(*te as u64 | (*tr as u64) << 1));
+        }
+        println!("hash of {} steps' outputs: {h:016x}", 100 + steps);
+    }
 }

@@ -61,6 +61,15 @@ pub const CONE_MASS: f64 = 3.0;
 /// 126,400 (callgrind, 64 environments on the circuit).
 pub const SOLVER_SUBSTEPS: usize = 1;
 
+/// How long a prop must stay still (Rapier's thresholds: moving under 0.05 m/s, its pose
+/// included) before Rapier puts it to sleep (s; Rapier's default is 0.5). A new world wakes
+/// every prop (Rapier wakes a body when a contact starts, and each cone's contact with the road
+/// starts at the first step), and on the figure-8 its 24 awake cones cost ~300,000
+/// instructions a step, three times the car's; at 0.1 s they settle and sleep after 13 steps
+/// instead of 60. A flying or tumbling cone is never that still for 0.1 s (gravity alone
+/// changes its speed by 0.98 m/s in that time), so none stops in the air.
+pub const PROP_TIME_UNTIL_SLEEP: f64 = 0.1;
+
 const CARS: Group = Group::GROUP_1;
 const BARRIERS: Group = Group::GROUP_2;
 const PROPS: Group = Group::GROUP_3;
@@ -345,6 +354,7 @@ impl World {
                     InteractionTestMode::And,
                 ));
             let b = w.bodies.insert(body);
+            w.bodies[b].activation_mut().time_until_sleep = PROP_TIME_UNTIL_SLEEP;
             w.colliders.insert_with_parent(collider, b, &mut w.bodies);
             w.props.push(b);
         }
@@ -539,6 +549,44 @@ mod tests {
     use super::*;
     use crate::track::{Prop, PropKind};
     use wallwheel::Vec3;
+
+    /// A new world on the figure-8 wakes its 24 cones at the first step (their contacts with
+    /// the road start), and they sleep again, upright within 0.01 rad and within a millimetre
+    /// of where the track put them, once still for [`PROP_TIME_UNTIL_SLEEP`]: by the 20th step
+    /// (Rapier's default of 0.5 s kept them awake for 60).
+    #[test]
+    fn cones_settle_and_sleep_within_twenty_steps() {
+        let track = Track::figure8().unwrap();
+        let mut world = World::new(&track, &[], crate::race::DT);
+        let awake = |w: &World| {
+            w.props
+                .iter()
+                .filter(|h| !w.bodies[**h].is_sleeping())
+                .count()
+        };
+        assert_eq!(track.props.len(), 24);
+        world.step(&track.ground, &mut [], &mut [], &mut []);
+        assert_eq!(awake(&world), 24, "the first step wakes every cone");
+        let mut asleep_at = None;
+        for k in 2..=60 {
+            world.step(&track.ground, &mut [], &mut [], &mut []);
+            if asleep_at.is_none() && awake(&world) == 0 {
+                asleep_at = Some(k);
+            }
+        }
+        let k = asleep_at.expect("the cones never slept");
+        assert!(k <= 20, "the cones slept after {k} steps");
+        for (i, p) in track.props.iter().enumerate() {
+            let (base, q) = world.prop_pose(i).unwrap();
+            let up = q.rotate(Vec3::Y);
+            assert!(up.y > libm::cos(0.01), "cone {i} tilted: up {up:?}");
+            assert!(
+                (base - p.position_ws).length() < 1e-3,
+                "cone {i} at {base:?}, placed at {:?}",
+                p.position_ws
+            );
+        }
+    }
 
     /// Cones dropped from half a metre onto the figure-8's road where it is not level — on the
     /// bridge deck 7 m up, half way up a ramp, and on the road under the deck — come to rest on

@@ -524,6 +524,8 @@ pub struct Track {
     pub bridge: Option<Bridge>,
     /// Both barriers' segments in one grid, for rays.
     rays: RayGrid,
+    /// The longest centre-line segment (m, > 0), for [`Track::project`]'s skipping.
+    longest_segment: f64,
     /// Loose objects on the track that the cars knock about (Rapier bodies in a race).
     pub props: Vec<Prop>,
     /// The barriers' Rapier shapes, built on first use and shared by every race on the track.
@@ -761,6 +763,14 @@ fn catmull_rom(p0: P2, p1: P2, p2: P2, p3: P2, t: f64) -> P2 {
     P2::new(f(p0.x, p1.x, p2.x, p3.x), f(p0.z, p1.z, p2.z, p3.z))
 }
 
+/// The longest segment between consecutive samples of a closed centre line (m), at least 1 mm.
+fn longest_segment(samples: &[TrackSample]) -> f64 {
+    let n = samples.len();
+    (0..n)
+        .map(|i| samples[(i + 1) % n].pos.minus(samples[i].pos).length())
+        .fold(1e-3, f64::max)
+}
+
 /// The two barriers along a centre line, [0] left and [1] right, each at its samples'
 /// [`TrackSample::barrier`] distance, facing the road.
 fn barriers_along(samples: &[TrackSample]) -> [Barrier; 2] {
@@ -819,6 +829,7 @@ impl Track {
                 edge: lay.edge,
             }),
             rays,
+            longest_segment: longest_segment(&samples),
             props: Vec::new(),
             shapes: Default::default(),
             samples,
@@ -923,6 +934,7 @@ impl Track {
             road: None,
         };
         Track {
+            longest_segment: longest_segment(&samples),
             samples,
             length: total,
             half_width,
@@ -993,18 +1005,38 @@ impl Track {
             Some(h) => ((h % n + n - 40.min(n / 2)) % n, (81).min(n)),
             None => (0, n),
         };
-        let mut best = (f64::INFINITY, 0usize, 0.0f64);
-        for k in 0..count {
-            let i = (start + k) % n;
+        // Segment i's squared distance from p and the parameter of its foot.
+        let foot = |i: usize| -> (f64, f64) {
             let a = self.samples[i].pos;
-            let b = self.samples[(i + 1) % n].pos;
+            let b = self.samples[if i + 1 == n { 0 } else { i + 1 }].pos;
             let ab = b.minus(a);
             let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
             let d = p.minus(a.plus(ab.scale(t)));
-            let d2 = d.dot(d);
-            if d2 < best.0 {
-                best = (d2, i, t);
-            }
+            (d.dot(d), t)
+        };
+        // Segment i lies no nearer than |p − a_i| − L (L: the longest segment), and each start
+        // j segments on no nearer than |p − a_i| − j·L. So where the start is farther than the
+        // hinted segment's distance (the search visits it) by more than 2·L plus 1 µm (far more
+        // than the rounding of these sums), that segment and the next few cannot be the
+        // nearest, and are skipped before their feet are found: the answer is the full
+        // search's, bit for bit.
+        let reach = hint.map_or(f64::INFINITY, |h| libm::sqrt(foot(h % n).0));
+        let mut best = (f64::INFINITY, 0usize, 0.0f64);
+        let (mut i, mut k) = (start, 0);
+        while k < count {
+            let far =
+                (p.minus(self.samples[i].pos).length() - reach - 1e-6) / self.longest_segment - 1.0;
+            let step = if far >= 1.0 {
+                (far as usize).min(count - k)
+            } else {
+                let (d2, t) = foot(i);
+                if d2 < best.0 {
+                    best = (d2, i, t);
+                }
+                1
+            };
+            k += step;
+            i = (i + step) % n;
         }
         let (_, i, t) = best;
         let a = self.samples[i];
@@ -1703,6 +1735,67 @@ mod tests {
                 assert!(t.delta_s(pr.s, s).abs() < 0.3, "s {s}: got {}", pr.s);
                 assert!((pr.lateral + 3.0).abs() < 0.1, "lateral {}", pr.lateral);
             }
+        }
+    }
+
+    /// The projection's skipping of far segments changes nothing: on both tracks, for points
+    /// on and around the road (and far off it, and NaN), hinted near and far from the answer
+    /// or not at all, it gives the bits of the plain search over every segment of the window.
+    #[test]
+    fn projection_equals_the_plain_search() {
+        for t in [Track::circuit(), Track::figure8().unwrap()] {
+            let n = t.len();
+            let plain = |p: P2, hint: Option<usize>| {
+                let (start, count) = match hint {
+                    Some(h) => ((h % n + n - 40.min(n / 2)) % n, (81).min(n)),
+                    None => (0, n),
+                };
+                let mut best = (f64::INFINITY, 0usize, 0.0f64);
+                for k in 0..count {
+                    let i = (start + k) % n;
+                    let a = t.samples[i].pos;
+                    let ab = t.samples[(i + 1) % n].pos.minus(a);
+                    let u = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
+                    let d = p.minus(a.plus(ab.scale(u)));
+                    if d.dot(d) < best.0 {
+                        best = (d.dot(d), i, u);
+                    }
+                }
+                let (_, i, u) = best;
+                let (a, b) = (t.samples[i], t.samples[(i + 1) % n]);
+                let foot = a.pos.plus(b.pos.minus(a.pos).scale(u));
+                Projection {
+                    index: i,
+                    s: (a.s + u * (t.length / n as f64)).rem_euclid(t.length),
+                    lateral: p
+                        .minus(foot)
+                        .dot(b.pos.minus(a.pos).normalize_or_zero().left()),
+                }
+            };
+            let bits = |p: Projection| (p.index, p.s.to_bits(), p.lateral.to_bits());
+            let mut rng = 5;
+            for k in 0..4000 {
+                let s = t.length * uniform(&mut rng);
+                let (c, tan) = t.point_at(s);
+                let off = if k % 10 == 0 { 400.0 } else { 40.0 };
+                let p = c.plus(tan.left().scale(off * (uniform(&mut rng) - 0.5)));
+                let near = t.index_at(s);
+                for hint in [
+                    None,
+                    Some(near),
+                    Some(near + 30),
+                    Some(near + n / 2),
+                    Some(7 * n),
+                ] {
+                    assert_eq!(
+                        bits(t.project(p, hint)),
+                        bits(plain(p, hint)),
+                        "{p:?} {hint:?}"
+                    );
+                }
+            }
+            let nan = P2::new(f64::NAN, 1.0);
+            assert_eq!(bits(t.project(nan, Some(3))), bits(plain(nan, Some(3))));
         }
     }
 

@@ -435,12 +435,16 @@ impl SegmentGrid {
     /// first (Amanatides–Woo), calling `f(segments listed there, t_exit)`, where `t_exit` is where
     /// the ray leaves that cell; stop when `f` returns true.
     fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32], f64) -> bool) {
-        let finite = [origin.x, origin.z, dir.x, dir.z, max]
-            .iter()
-            .all(|v| v.is_finite());
-        if !finite || max <= 0.0 {
+        // All five finite: a product by zero is zero only for a finite number.
+        let zero = origin.x * 0.0 + origin.z * 0.0 + dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
+        if zero != 0.0 || max <= 0.0 {
             return;
         }
+        // From here on nothing is NaN (finite over finite non-zero is finite or infinite, and
+        // the sums below add infinities of one sign only), so the minima and maxima are plain
+        // comparisons.
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let max_of = |a: f64, b: f64| if a > b { a } else { b };
         // Clip the ray to the grid's box.
         let (lo, hi) = (
             P2::new(self.x0, self.z0),
@@ -457,8 +461,8 @@ impl SegmentGrid {
                 }
             } else {
                 let (a, b) = ((l - o) / d, (h - o) / d);
-                t0 = t0.max(a.min(b));
-                t1 = t1.min(a.max(b));
+                t0 = max_of(t0, min(a, b));
+                t1 = min(t1, max_of(a, b));
             }
         }
         if t0 > t1 {
@@ -480,24 +484,27 @@ impl SegmentGrid {
         };
         let (sx, mut tx, dx) = axis(origin.x, dir.x, k, self.x0);
         let (sz, mut tz, dz) = axis(origin.z, dir.z, j, self.z0);
+        // The cell's index in `start`, kept along with (k, j).
+        let mut c = j * self.nx + k;
         loop {
-            let t_exit = tx.min(tz).min(t1);
-            if f(self.cell(k, j), t_exit) || t_exit >= t1 {
+            let t_exit = min(min(tx, tz), t1);
+            let (s0, s1) = (self.start[c] as usize, self.start[c + 1] as usize);
+            if f(&self.items[s0..s1], t_exit) || t_exit >= t1 {
                 return;
             }
             if tx < tz {
-                let next = k as isize + sx;
-                if next < 0 || next >= self.nx as isize {
+                if (sx < 0 && k == 0) || (sx > 0 && k + 1 == self.nx) {
                     return;
                 }
-                k = next as usize;
+                k = k.wrapping_add_signed(sx);
+                c = c.wrapping_add_signed(sx);
                 tx += dx;
             } else {
-                let next = j as isize + sz;
-                if next < 0 || next >= self.nz as isize {
+                if (sz < 0 && j == 0) || (sz > 0 && j + 1 == self.nz) {
                     return;
                 }
-                j = next as usize;
+                j = j.wrapping_add_signed(sz);
+                c = c.wrapping_add_signed(sz * self.nx as isize);
                 tz += dz;
             }
         }
@@ -699,16 +706,17 @@ impl RayGrid {
                 }
                 let (a, e) = self.segments[k as usize];
                 // origin + t·dir = a + u·e: t = (a − o)×e / dir×e, u = (a − o)×dir / dir×e,
-                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]).
+                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]), with the
+                // signs flipped when dir×e < 0 (exact), u's test first (most segments fail it).
                 let denom = dir.cross(e);
                 let ao = a.minus(origin);
-                let (tn, un) = (ao.cross(e), ao.cross(dir));
-                let (tn, un, dn) = if denom < 0.0 {
-                    (-tn, -un, -denom)
-                } else {
-                    (tn, un, denom)
-                };
-                if dn > 0.0 && tn >= 0.0 && un >= 0.0 && un <= dn && tn < best * dn {
+                let flip = if denom < 0.0 { -1.0 } else { 1.0 };
+                let (un, dn) = (flip * ao.cross(dir), flip * denom);
+                if !(dn > 0.0 && un >= 0.0 && un <= dn) {
+                    continue;
+                }
+                let tn = flip * ao.cross(e);
+                if tn >= 0.0 && tn < best * dn {
                     best = tn / dn;
                 }
             }

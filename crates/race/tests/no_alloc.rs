@@ -46,10 +46,12 @@ static GLOBAL: Counting = Counting;
 /// Four environments (each with an opponent, so car–car contacts and the computer drivers
 /// run), driven into the barriers and along them: after a warm-up, 2000 steps of the four
 /// (8000 env-steps) allocate fewer than 8 times per env-step on the circuit (Rapier's step;
-/// measured 6.2 on 2026-12-23 after the barrier and corner changes of that day; 3.95 before) and
+/// measured 6.2 on 2026-12-23 after the barrier and corner changes of that day, 3.95 before
+/// them and again on 2026-12-24) and
 /// fewer than 24 on the figure-8, where the cars plough through the cones
-/// and Rapier handles their contacts too (measured 21.5; 16.2 before), and the live memory grows by less
-/// than 512 KiB over the 8000 env-steps (measured 47 KB and 220 KB: contact pairs made as the
+/// and Rapier handles their contacts too (measured 15.3 on 2026-12-24, with the cones asleep
+/// after 0.1 s still; 21.5 before), and the live memory grows by less
+/// than 512 KiB over the 8000 env-steps (measured 46 KB and 136 KB on 2026-12-24: contact pairs made as the
 /// cars and cones meet new neighbours), so that nothing of 64 bytes or more is kept step
 /// after step. Then the library part alone, each car's own step on the
 /// track's ground and the observation, 2000 times: fewer than 10 allocations in all (a reused

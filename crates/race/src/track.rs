@@ -432,9 +432,10 @@ impl SegmentGrid {
     }
 
     /// Walk the cells that the ray `origin + t·dir`, `t ∈ [0, max]`, passes through, nearest
-    /// first (Amanatides–Woo), calling `f(segments listed there, t_exit)`, where `t_exit` is where
-    /// the ray leaves that cell; stop when `f` returns true.
-    fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32], f64) -> bool) {
+    /// first (Amanatides–Woo), calling `f(segments listed there)` for each cell that lists any;
+    /// `f` returns a bound `t_stop` (the nearest hit so far), and the walk stops at the first
+    /// cell, empty or not, that the ray leaves at or past it. An empty cell costs its step alone.
+    fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32]) -> f64) {
         // All five finite: a product by zero is zero only for a finite number.
         let zero = origin.x * 0.0 + origin.z * 0.0 + dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
         if zero != 0.0 || max <= 0.0 {
@@ -484,23 +485,36 @@ impl SegmentGrid {
         };
         let (sx, mut tx, dx) = axis(origin.x, dir.x, k, self.x0);
         let (sz, mut tz, dz) = axis(origin.z, dir.z, j, self.z0);
+        // The last column and row the steps can reach (none on an axis the ray does not
+        // cross: its step is never taken, its boundary's t being infinite).
+        let last = |s: isize, n: usize| match s {
+            1 => n - 1,
+            -1 => 0,
+            _ => usize::MAX,
+        };
+        let (kx, jz) = (last(sx, self.nx), last(sz, self.nz));
         // The cell's index in `start`, kept along with (k, j).
         let mut c = j * self.nx + k;
+        // The walk stops in the cell the ray leaves (at min(tx, tz), or at t1, the grid's edge)
+        // at or past the nearest hit: past `stop`, the smaller of the two.
+        let mut stop = t1;
         loop {
-            let t_exit = min(min(tx, tz), t1);
             let (s0, s1) = (self.start[c] as usize, self.start[c + 1] as usize);
-            if f(&self.items[s0..s1], t_exit) || t_exit >= t1 {
+            if s0 != s1 {
+                stop = min(f(&self.items[s0..s1]), t1);
+            }
+            if min(tx, tz) >= stop {
                 return;
             }
             if tx < tz {
-                if (sx < 0 && k == 0) || (sx > 0 && k + 1 == self.nx) {
+                if k == kx {
                     return;
                 }
                 k = k.wrapping_add_signed(sx);
                 c = c.wrapping_add_signed(sx);
                 tx += dx;
             } else {
-                if (sz < 0 && j == 0) || (sz > 0 && j + 1 == self.nz) {
+                if j == jz {
                     return;
                 }
                 j = j.wrapping_add_signed(sz);
@@ -695,7 +709,7 @@ impl RayGrid {
     /// See [`Track::barrier_distance_at`].
     fn cast(&self, origin: P2, y: f64, dir: P2, max: f64) -> f64 {
         let mut best = max;
-        self.grid.walk_ray(origin, dir, max, |cell, t_exit| {
+        self.grid.walk_ray(origin, dir, max, |cell| {
             for &k in cell {
                 // A NaN height: every level counts.
                 if let (Some(h), false) = (&self.heights, y.is_nan()) {
@@ -721,8 +735,8 @@ impl RayGrid {
                 }
             }
             // A crossing lies in a cell that lists its segment: once the nearest so far is
-            // inside the cells walked, no later cell has a nearer one.
-            best <= t_exit
+            // inside the cells walked, no later cell has a nearer one (the walk stops there).
+            best
         });
         best
     }

@@ -432,15 +432,20 @@ impl SegmentGrid {
     }
 
     /// Walk the cells that the ray `origin + t·dir`, `t ∈ [0, max]`, passes through, nearest
-    /// first (Amanatides–Woo), calling `f(segments listed there, t_exit)`, where `t_exit` is where
-    /// the ray leaves that cell; stop when `f` returns true.
-    fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32], f64) -> bool) {
-        let finite = [origin.x, origin.z, dir.x, dir.z, max]
-            .iter()
-            .all(|v| v.is_finite());
-        if !finite || max <= 0.0 {
+    /// first (Amanatides–Woo), calling `f(segments listed there)` for each cell that lists any;
+    /// `f` returns a bound `t_stop` (the nearest hit so far), and the walk stops at the first
+    /// cell, empty or not, that the ray leaves at or past it. An empty cell costs its step alone.
+    fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32]) -> f64) {
+        // All five finite: a product by zero is zero only for a finite number.
+        let zero = origin.x * 0.0 + origin.z * 0.0 + dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
+        if zero != 0.0 || max <= 0.0 {
             return;
         }
+        // From here on nothing is NaN (finite over finite non-zero is finite or infinite, and
+        // the sums below add infinities of one sign only), so the minima and maxima are plain
+        // comparisons.
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let max_of = |a: f64, b: f64| if a > b { a } else { b };
         // Clip the ray to the grid's box.
         let (lo, hi) = (
             P2::new(self.x0, self.z0),
@@ -457,8 +462,8 @@ impl SegmentGrid {
                 }
             } else {
                 let (a, b) = ((l - o) / d, (h - o) / d);
-                t0 = t0.max(a.min(b));
-                t1 = t1.min(a.max(b));
+                t0 = max_of(t0, min(a, b));
+                t1 = min(t1, max_of(a, b));
             }
         }
         if t0 > t1 {
@@ -480,24 +485,40 @@ impl SegmentGrid {
         };
         let (sx, mut tx, dx) = axis(origin.x, dir.x, k, self.x0);
         let (sz, mut tz, dz) = axis(origin.z, dir.z, j, self.z0);
+        // The last column and row the steps can reach (none on an axis the ray does not
+        // cross: its step is never taken, its boundary's t being infinite).
+        let last = |s: isize, n: usize| match s {
+            1 => n - 1,
+            -1 => 0,
+            _ => usize::MAX,
+        };
+        let (kx, jz) = (last(sx, self.nx), last(sz, self.nz));
+        // The cell's index in `start`, kept along with (k, j).
+        let mut c = j * self.nx + k;
+        // The walk stops in the cell the ray leaves (at min(tx, tz), or at t1, the grid's edge)
+        // at or past the nearest hit: past `stop`, the smaller of the two.
+        let mut stop = t1;
         loop {
-            let t_exit = tx.min(tz).min(t1);
-            if f(self.cell(k, j), t_exit) || t_exit >= t1 {
+            let (s0, s1) = (self.start[c] as usize, self.start[c + 1] as usize);
+            if s0 != s1 {
+                stop = min(f(&self.items[s0..s1]), t1);
+            }
+            if min(tx, tz) >= stop {
                 return;
             }
             if tx < tz {
-                let next = k as isize + sx;
-                if next < 0 || next >= self.nx as isize {
+                if k == kx {
                     return;
                 }
-                k = next as usize;
+                k = k.wrapping_add_signed(sx);
+                c = c.wrapping_add_signed(sx);
                 tx += dx;
             } else {
-                let next = j as isize + sz;
-                if next < 0 || next >= self.nz as isize {
+                if j == jz {
                     return;
                 }
-                j = next as usize;
+                j = j.wrapping_add_signed(sz);
+                c = c.wrapping_add_signed(sz * self.nx as isize);
                 tz += dz;
             }
         }
@@ -524,6 +545,8 @@ pub struct Track {
     pub bridge: Option<Bridge>,
     /// Both barriers' segments in one grid, for rays.
     rays: RayGrid,
+    /// The longest centre-line segment (m, > 0), for [`Track::project`]'s skipping.
+    longest_segment: f64,
     /// Loose objects on the track that the cars knock about (Rapier bodies in a race).
     pub props: Vec<Prop>,
     /// The barriers' Rapier shapes, built on first use and shared by every race on the track.
@@ -686,7 +709,7 @@ impl RayGrid {
     /// See [`Track::barrier_distance_at`].
     fn cast(&self, origin: P2, y: f64, dir: P2, max: f64) -> f64 {
         let mut best = max;
-        self.grid.walk_ray(origin, dir, max, |cell, t_exit| {
+        self.grid.walk_ray(origin, dir, max, |cell| {
             for &k in cell {
                 // A NaN height: every level counts.
                 if let (Some(h), false) = (&self.heights, y.is_nan()) {
@@ -697,22 +720,23 @@ impl RayGrid {
                 }
                 let (a, e) = self.segments[k as usize];
                 // origin + t·dir = a + u·e: t = (a − o)×e / dir×e, u = (a − o)×dir / dir×e,
-                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]).
+                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]), with the
+                // signs flipped when dir×e < 0 (exact), u's test first (most segments fail it).
                 let denom = dir.cross(e);
                 let ao = a.minus(origin);
-                let (tn, un) = (ao.cross(e), ao.cross(dir));
-                let (tn, un, dn) = if denom < 0.0 {
-                    (-tn, -un, -denom)
-                } else {
-                    (tn, un, denom)
-                };
-                if dn > 0.0 && tn >= 0.0 && un >= 0.0 && un <= dn && tn < best * dn {
+                let flip = if denom < 0.0 { -1.0 } else { 1.0 };
+                let (un, dn) = (flip * ao.cross(dir), flip * denom);
+                if !(dn > 0.0 && un >= 0.0 && un <= dn) {
+                    continue;
+                }
+                let tn = flip * ao.cross(e);
+                if tn >= 0.0 && tn < best * dn {
                     best = tn / dn;
                 }
             }
             // A crossing lies in a cell that lists its segment: once the nearest so far is
-            // inside the cells walked, no later cell has a nearer one.
-            best <= t_exit
+            // inside the cells walked, no later cell has a nearer one (the walk stops there).
+            best
         });
         best
     }
@@ -759,6 +783,14 @@ fn catmull_rom(p0: P2, p1: P2, p2: P2, p3: P2, t: f64) -> P2 {
             + (-a + 3.0 * b - 3.0 * c + d) * t3)
     };
     P2::new(f(p0.x, p1.x, p2.x, p3.x), f(p0.z, p1.z, p2.z, p3.z))
+}
+
+/// The longest segment between consecutive samples of a closed centre line (m), at least 1 mm.
+fn longest_segment(samples: &[TrackSample]) -> f64 {
+    let n = samples.len();
+    (0..n)
+        .map(|i| samples[(i + 1) % n].pos.minus(samples[i].pos).length())
+        .fold(1e-3, f64::max)
 }
 
 /// The two barriers along a centre line, [0] left and [1] right, each at its samples'
@@ -819,6 +851,7 @@ impl Track {
                 edge: lay.edge,
             }),
             rays,
+            longest_segment: longest_segment(&samples),
             props: Vec::new(),
             shapes: Default::default(),
             samples,
@@ -923,6 +956,7 @@ impl Track {
             road: None,
         };
         Track {
+            longest_segment: longest_segment(&samples),
             samples,
             length: total,
             half_width,
@@ -993,18 +1027,38 @@ impl Track {
             Some(h) => ((h % n + n - 40.min(n / 2)) % n, (81).min(n)),
             None => (0, n),
         };
-        let mut best = (f64::INFINITY, 0usize, 0.0f64);
-        for k in 0..count {
-            let i = (start + k) % n;
+        // Segment i's squared distance from p and the parameter of its foot.
+        let foot = |i: usize| -> (f64, f64) {
             let a = self.samples[i].pos;
-            let b = self.samples[(i + 1) % n].pos;
+            let b = self.samples[if i + 1 == n { 0 } else { i + 1 }].pos;
             let ab = b.minus(a);
             let t = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
             let d = p.minus(a.plus(ab.scale(t)));
-            let d2 = d.dot(d);
-            if d2 < best.0 {
-                best = (d2, i, t);
-            }
+            (d.dot(d), t)
+        };
+        // Segment i lies no nearer than |p − a_i| − L (L: the longest segment), and each start
+        // j segments on no nearer than |p − a_i| − j·L. So where the start is farther than the
+        // hinted segment's distance (the search visits it) by more than 2·L plus 1 µm (far more
+        // than the rounding of these sums), that segment and the next few cannot be the
+        // nearest, and are skipped before their feet are found: the answer is the full
+        // search's, bit for bit.
+        let reach = hint.map_or(f64::INFINITY, |h| libm::sqrt(foot(h % n).0));
+        let mut best = (f64::INFINITY, 0usize, 0.0f64);
+        let (mut i, mut k) = (start, 0);
+        while k < count {
+            let far =
+                (p.minus(self.samples[i].pos).length() - reach - 1e-6) / self.longest_segment - 1.0;
+            let step = if far >= 1.0 {
+                (far as usize).min(count - k)
+            } else {
+                let (d2, t) = foot(i);
+                if d2 < best.0 {
+                    best = (d2, i, t);
+                }
+                1
+            };
+            k += step;
+            i = (i + step) % n;
         }
         let (_, i, t) = best;
         let a = self.samples[i];
@@ -1703,6 +1757,67 @@ mod tests {
                 assert!(t.delta_s(pr.s, s).abs() < 0.3, "s {s}: got {}", pr.s);
                 assert!((pr.lateral + 3.0).abs() < 0.1, "lateral {}", pr.lateral);
             }
+        }
+    }
+
+    /// The projection's skipping of far segments changes nothing: on both tracks, for points
+    /// on and around the road (and far off it, and NaN), hinted near and far from the answer
+    /// or not at all, it gives the bits of the plain search over every segment of the window.
+    #[test]
+    fn projection_equals_the_plain_search() {
+        for t in [Track::circuit(), Track::figure8().unwrap()] {
+            let n = t.len();
+            let plain = |p: P2, hint: Option<usize>| {
+                let (start, count) = match hint {
+                    Some(h) => ((h % n + n - 40.min(n / 2)) % n, (81).min(n)),
+                    None => (0, n),
+                };
+                let mut best = (f64::INFINITY, 0usize, 0.0f64);
+                for k in 0..count {
+                    let i = (start + k) % n;
+                    let a = t.samples[i].pos;
+                    let ab = t.samples[(i + 1) % n].pos.minus(a);
+                    let u = (p.minus(a).dot(ab) / ab.dot(ab).max(1e-12)).clamp(0.0, 1.0);
+                    let d = p.minus(a.plus(ab.scale(u)));
+                    if d.dot(d) < best.0 {
+                        best = (d.dot(d), i, u);
+                    }
+                }
+                let (_, i, u) = best;
+                let (a, b) = (t.samples[i], t.samples[(i + 1) % n]);
+                let foot = a.pos.plus(b.pos.minus(a.pos).scale(u));
+                Projection {
+                    index: i,
+                    s: (a.s + u * (t.length / n as f64)).rem_euclid(t.length),
+                    lateral: p
+                        .minus(foot)
+                        .dot(b.pos.minus(a.pos).normalize_or_zero().left()),
+                }
+            };
+            let bits = |p: Projection| (p.index, p.s.to_bits(), p.lateral.to_bits());
+            let mut rng = 5;
+            for k in 0..4000 {
+                let s = t.length * uniform(&mut rng);
+                let (c, tan) = t.point_at(s);
+                let off = if k % 10 == 0 { 400.0 } else { 40.0 };
+                let p = c.plus(tan.left().scale(off * (uniform(&mut rng) - 0.5)));
+                let near = t.index_at(s);
+                for hint in [
+                    None,
+                    Some(near),
+                    Some(near + 30),
+                    Some(near + n / 2),
+                    Some(7 * n),
+                ] {
+                    assert_eq!(
+                        bits(t.project(p, hint)),
+                        bits(plain(p, hint)),
+                        "{p:?} {hint:?}"
+                    );
+                }
+            }
+            let nan = P2::new(f64::NAN, 1.0);
+            assert_eq!(bits(t.project(nan, Some(3))), bits(plain(nan, Some(3))));
         }
     }
 

@@ -64,7 +64,7 @@ fn main() {
         let mut v = fresh;
         v.reset(Some(1), &mut out.0).unwrap();
         // FNV-1a over the bits of every output of every step.
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut h = wallwheel::HASH_SEED;
         let mut eat = |x: u64| {
             for b in x.to_le_bytes() {
                 h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);

@@ -53,6 +53,9 @@ pub enum SceneKind {
     /// The same hills as a mesh of at least [`MESH_1M_TRIANGLES`] triangles (finer cells over
     /// the same square): what a wheel query on a large mesh costs.
     Mesh1M,
+    /// The same hills as a heightfield on the cells of [`SceneKind::Mesh1M`], the same
+    /// triangles: the heightfield that a 1 M-triangle mesh is measured against like for like.
+    Heightfield1M,
 }
 
 /// The least triangle count of [`SceneKind::Mesh1M`].
@@ -65,6 +68,7 @@ impl SceneKind {
             SceneKind::Heightfield => "heightfield",
             SceneKind::Mesh => "mesh",
             SceneKind::Mesh1M => "mesh-1m",
+            SceneKind::Heightfield1M => "heightfield-1m",
         }
     }
     pub fn from_name(s: &str) -> Option<SceneKind> {
@@ -73,6 +77,7 @@ impl SceneKind {
             "heightfield" | "hf" => Some(SceneKind::Heightfield),
             "mesh" => Some(SceneKind::Mesh),
             "mesh-1m" => Some(SceneKind::Mesh1M),
+            "heightfield-1m" | "hf-1m" => Some(SceneKind::Heightfield1M),
             _ => None,
         }
     }
@@ -121,6 +126,11 @@ fn hills(n: usize, cells: usize) -> Heightfield {
     .expect("benchmark grid within limits")
 }
 
+/// Cells a side of the 1 M-triangle scenes: two triangles a cell, the least that give a million.
+fn fine_cells() -> usize {
+    libm::ceil(libm::sqrt(MESH_1M_TRIANGLES as f64 / 2.0)) as usize
+}
+
 /// The ground for N cars.
 pub fn ground(kind: SceneKind, n: usize) -> Terrain {
     let cells = grid(n).0 - 1;
@@ -129,11 +139,8 @@ pub fn ground(kind: SceneKind, n: usize) -> Terrain {
         SceneKind::Flat => Terrain::Plane(Plane::flat()),
         SceneKind::Heightfield => Terrain::Heightfield(hills(n, cells)),
         SceneKind::Mesh => Terrain::Mesh(mesh(&hills(n, cells))),
-        SceneKind::Mesh1M => {
-            // Two triangles a cell: the least cells a side that give a million.
-            let fine = libm::ceil(libm::sqrt(MESH_1M_TRIANGLES as f64 / 2.0)) as usize;
-            Terrain::Mesh(mesh(&hills(n, cells.max(fine))))
-        }
+        SceneKind::Mesh1M => Terrain::Mesh(mesh(&hills(n, cells.max(fine_cells())))),
+        SceneKind::Heightfield1M => Terrain::Heightfield(hills(n, cells.max(fine_cells()))),
     }
 }
 
@@ -263,7 +270,8 @@ mod tests {
 
     /// The mesh scenes are the heightfield's hills: the `mesh` scene's triangles are the
     /// heightfield's own, so the cars drive the same (both grounds answer with the same exact
-    /// sphere–triangle test), and `mesh-1m` has its million triangles.
+    /// sphere–triangle test), and `mesh-1m` has its million triangles, those of the
+    /// `heightfield-1m` scene.
     #[test]
     fn the_mesh_scenes_are_the_heightfields_hills() {
         let n = 4;
@@ -278,21 +286,29 @@ mod tests {
             panic!("the mesh-1m scene is a mesh")
         };
         assert!(big.triangle_count() >= MESH_1M_TRIANGLES);
-        let (gh, gm) = (Terrain::Heightfield(h), Terrain::Mesh(m));
-        let (mut fh, mut fm) = (fleet(Model::Default, &gh, n), fleet(Model::Default, &gm, n));
-        for k in 0..WARMUP + 120 {
-            fh.step_uniform(&gh, &controls(k), DT).unwrap();
-            fm.step_uniform(&gm, &controls(k), DT).unwrap();
+        let Terrain::Heightfield(fine) = ground(SceneKind::Heightfield1M, n) else {
+            panic!("the heightfield-1m scene is a heightfield")
+        };
+        assert_eq!(big.triangle_count(), 2 * (fine.nx - 1) * (fine.nz - 1));
+        for (h, m) in [
+            (Terrain::Heightfield(h), Terrain::Mesh(m)),
+            (Terrain::Heightfield(fine), Terrain::Mesh(big)),
+        ] {
+            let (mut fh, mut fm) = (fleet(Model::Default, &h, n), fleet(Model::Default, &m, n));
+            for k in 0..WARMUP + 120 {
+                fh.step_uniform(&h, &controls(k), DT).unwrap();
+                fm.step_uniform(&m, &controls(k), DT).unwrap();
+            }
+            for (a, b) in fh.vehicles().iter().zip(fm.vehicles()) {
+                let d = (a.body().position_ws - b.body().position_ws).length();
+                assert!(d < 1e-6, "the mesh's car is {d} m from the heightfield's");
+            }
+            let (ok, far) = sanity(&fm, n);
+            assert!(
+                ok && far > 2.0,
+                "on the mesh: upright and on the ground {ok}, drove {far} m"
+            );
         }
-        for (a, b) in fh.vehicles().iter().zip(fm.vehicles()) {
-            let d = (a.body().position_ws - b.body().position_ws).length();
-            assert!(d < 1e-6, "the mesh's car is {d} m from the heightfield's");
-        }
-        let (ok, far) = sanity(&fm, n);
-        assert!(
-            ok && far > 2.0,
-            "on the mesh: upright and on the ground {ok}, drove {far} m"
-        );
     }
 
     #[test]

@@ -24,7 +24,7 @@ impl RapierScene {
     pub fn new(scene: SceneKind, n: usize) -> RapierScene {
         let mut world = PhysicsWorld::new();
         world.integration_parameters.dt = DT as Real;
-        let (v, o) = grid(n);
+        let v = grid(n).0;
         let size = (v - 1) as f64 * CELL;
         match scene {
             SceneKind::Flat => {
@@ -34,15 +34,20 @@ impl RapierScene {
                     None,
                 );
             }
-            SceneKind::Heightfield => {
-                // Rows advance along z, columns along x; column-major storage.
-                let mut data = Vec::with_capacity(v * v);
-                for j in 0..v {
-                    for i in 0..v {
-                        data.push(hill(o + j as f64 * CELL, o + i as f64 * CELL) as Real);
+            SceneKind::Heightfield | SceneKind::Heightfield1M => {
+                // The same grid as wallwheel's heightfield. Rapier's rows advance along z and
+                // its columns along x, in column-major storage: the element (row j, column i)
+                // is vertex (i, j).
+                let wallwheel::Terrain::Heightfield(h) = ground(scene, n) else {
+                    unreachable!("the heightfield scenes are heightfields")
+                };
+                let mut data = Vec::with_capacity(h.nx * h.nz);
+                for i in 0..h.nx {
+                    for j in 0..h.nz {
+                        data.push(h.heights[j * h.nx + i] as Real);
                     }
                 }
-                let heights = Array2::new(v, v, data);
+                let heights = Array2::new(h.nz, h.nx, data);
                 let s = size as Real;
                 world.insert_collider(
                     ColliderBuilder::heightfield(heights, Vector::new(s, 1.0, s)),
@@ -85,7 +90,10 @@ impl RapierScene {
             let (x, z) = start(i, n);
             let y = match scene {
                 SceneKind::Flat => 0.0,
-                SceneKind::Heightfield | SceneKind::Mesh | SceneKind::Mesh1M => hill(x, z),
+                SceneKind::Heightfield
+                | SceneKind::Heightfield1M
+                | SceneKind::Mesh
+                | SceneKind::Mesh1M => hill(x, z),
             } + 0.55;
             // Mass and inertia at the body origin (wallwheel's centre of mass), the box 0.2 m
             // above it as in the bench box; the collider itself is massless.

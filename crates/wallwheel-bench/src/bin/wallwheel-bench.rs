@@ -3,7 +3,7 @@
 //!
 //! ```text
 //! wallwheel-bench [--engines wallwheel,rapier,bullet] [--models default,paper,...]
-//!                 [--scenes flat,heightfield,mesh,mesh-1m] [--n 1,16,256,4096,65536] [--threads 1,2]
+//!                 [--scenes flat,heightfield,mesh,mesh-1m,heightfield-1m] [--n 1,16,256,4096,65536] [--threads 1,2]
 //!                 [--budget VEHICLE_STEPS] [--bullet PATH] [--csv FILE]
 //! ```
 //! `--budget` caps N × measured steps for one run (the step count is cut, never below 20, and
@@ -100,7 +100,7 @@ fn run_wallwheel(model: Model, scene: SceneKind, n: usize, threads: usize, steps
 
 /// Run the Bullet harness for one configuration; it prints `seconds far ok` on one line.
 fn run_bullet(path: &str, scene: SceneKind, n: usize, steps: usize) -> Option<Row> {
-    if matches!(scene, SceneKind::Mesh | SceneKind::Mesh1M) {
+    if !matches!(scene, SceneKind::Flat | SceneKind::Heightfield) {
         eprintln!(
             "bullet: skipped on {} (the harness has flat and heightfield)",
             scene.name()

@@ -65,11 +65,7 @@ fn main() {
         v.reset(Some(1), &mut out.0).unwrap();
         // FNV-1a over the bits of every output of every step.
         let mut h = wallwheel::HASH_SEED;
-        let mut eat = |x: u64| {
-            for b in x.to_le_bytes() {
-                h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
-            }
-        };
+        let mut eat = |x: u64| wallwheel::hash_bytes(&mut h, &x.to_le_bytes());
         for o in &out.0 {
             eat(o.to_bits() as u64);
         }

@@ -13,7 +13,7 @@ use crate::ghost::{Ghost, GhostStep, Motion, Recording};
 use crate::track::{Projection, Track, P2};
 use crate::world::{CarContacts, World};
 use std::sync::Arc;
-use wallwheel::{Controls, Model, Quat, Vec3, Vehicle, VehicleSettings, HASH_SEED};
+use wallwheel::{hash_bytes, Controls, Model, Quat, Vec3, Vehicle, VehicleSettings, HASH_SEED};
 
 /// The fixed physics step (s): 120 Hz.
 pub const DT: f64 = 1.0 / 120.0;
@@ -778,12 +778,8 @@ impl Race {
         for c in &self.cars {
             c.vehicle.state().hash_into(&mut h);
         }
-        self.world.visit_props(|v| {
-            for byte in v.to_bits().to_le_bytes() {
-                h ^= byte as u64;
-                h = h.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        });
+        self.world
+            .visit_props(|v| hash_bytes(&mut h, &v.to_bits().to_le_bytes()));
         h
     }
 

@@ -66,9 +66,9 @@ pub use settings::{
     Transmission, TyreSettings, VehicleSettings, WallKind, WallSettings, PRESETS,
 };
 pub use vehicle::{
-    euler_angles, DrivetrainState, GroundError, Impulse, PlaceError, Placement, StateError,
-    StepError, Vehicle, VehicleState, VehicleTelemetry, WheelState, WheelTelemetry, HASH_SEED,
-    MAX_GRAVITY, MAX_STATE_POSITION, MAX_STATE_SPEED, PLACE_ABOVE, RPM,
+    euler_angles, hash_bytes, DrivetrainState, GroundError, Impulse, PlaceError, Placement,
+    StateError, StepError, Vehicle, VehicleState, VehicleTelemetry, WheelState, WheelTelemetry,
+    HASH_SEED, MAX_GRAVITY, MAX_STATE_POSITION, MAX_STATE_SPEED, PLACE_ABOVE, RPM,
 };
 
 /// The README's Rust example, compiled and run as a doctest.

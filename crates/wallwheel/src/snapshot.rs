@@ -5,7 +5,7 @@
 //! everything before it. A truncated, extended or corrupted buffer is an error, never a panic;
 //! so is a snapshot of another format version, which is refused rather than misread.
 
-use crate::vehicle::{VehicleState, HASH_SEED};
+use crate::vehicle::{hash_bytes, VehicleState, HASH_SEED};
 
 const MAGIC: &[u8; 3] = b"WWS";
 /// The snapshot format this build writes and reads: the ASCII digit after the magic. Bumped
@@ -49,10 +49,7 @@ impl std::error::Error for SnapshotError {}
 
 fn fnv(bytes: &[u8]) -> u64 {
     let mut h = HASH_SEED;
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
+    hash_bytes(&mut h, bytes);
     h
 }
 

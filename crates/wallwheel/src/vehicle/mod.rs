@@ -31,7 +31,8 @@ use steering::Steer;
 pub use checked::{GroundError, StateError, MAX_GRAVITY, MAX_STATE_POSITION, MAX_STATE_SPEED};
 pub use drivetrain::RPM;
 pub use state::{
-    DrivetrainState, Impulse, VehicleState, VehicleTelemetry, WheelState, WheelTelemetry, HASH_SEED,
+    hash_bytes, DrivetrainState, Impulse, VehicleState, VehicleTelemetry, WheelState,
+    WheelTelemetry, HASH_SEED,
 };
 
 use crate::body::RigidBody;

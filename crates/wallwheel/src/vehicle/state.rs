@@ -116,20 +116,24 @@ impl VehicleState {
         }
     }
 
-    /// Fold the bit patterns of the whole state into an FNV-1a 64-bit hash.
+    /// Fold the bit patterns of the whole state (each number's eight bytes, little-endian)
+    /// into an FNV-1a 64-bit hash.
     pub fn hash_into(&self, hash: &mut u64) {
         let mut s = *self;
-        s.visit(&mut |v| {
-            for byte in v.to_bits().to_le_bytes() {
-                *hash ^= byte as u64;
-                *hash = hash.wrapping_mul(0x0000_0100_0000_01b3);
-            }
-        });
+        s.visit(&mut |v| hash_bytes(hash, &v.to_bits().to_le_bytes()));
     }
 }
 
-/// The FNV-1a offset basis: start value for [`VehicleState::hash_into`].
+/// The FNV-1a offset basis: start value for [`VehicleState::hash_into`] and [`hash_bytes`].
 pub const HASH_SEED: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// Fold `bytes` into the FNV-1a 64-bit hash `hash` (start from [`HASH_SEED`]): the one hash of
+/// every determinism check (states, fleets, races, snapshots).
+pub fn hash_bytes(hash: &mut u64, bytes: &[u8]) {
+    for &b in bytes {
+        *hash = (*hash ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+    }
+}
 
 /// What one wheel did in the last step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -5,9 +5,10 @@
 //! The wheels stay wallwheel's: each car's wheels cast against the track's own ground
 //! ([`crate::track::TrackGround`]: a heightfield, or a road mesh over one, with a surface per
 //! cell or triangle), which Rapier could not give (one surface per collider). So a step is:
-//! the car's pose goes onto its body, the wheels step on the track ground and hand the body its
-//! new velocity ([`wallwheel_rapier::step_wheels_on`]), Rapier steps, and the car takes the
-//! body's pose and velocities back ([`wallwheel_rapier::take_body`]). Between steps the
+//! the car takes a whole wallwheel step on the track ground (wheels, chassis corners,
+//! substeps) and hands its body the new velocities from its pose before the step
+//! ([`wallwheel_rapier::step_on_ground`]), Rapier steps, and the car takes the body's pose and
+//! velocities back ([`wallwheel_rapier::take_body`]). Between steps the
 //! [`Vehicle`] holds the car's state (what is placed, restored, replayed and hashed), and its
 //! Rapier body follows it.
 //!

@@ -138,4 +138,12 @@ fn main() {
         s,
         (N * STEPS) as f64 / s
     );
+    // The count is of the scene only if the scene ran: every car upright, none far off
+    // (each drives a circle within about 20 m of its start) and none left standing.
+    if upright != N || !(far > 2.0 && far < 25.0) {
+        eprintln!(
+            "the scene did not run as it should: {upright} of {N} upright, farthest {far:.1} m"
+        );
+        std::process::exit(1);
+    }
 }

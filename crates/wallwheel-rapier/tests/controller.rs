@@ -51,10 +51,13 @@ fn misuse_is_a_named_error() {
 
 /// The wheels honour collision groups: a deck 1 m above the ground that the wheels' groups
 /// leave out is not there for them, so the car placed above it drops through to the ground; the
-/// same deck in the groups holds it up.
+/// same deck in the groups holds it up. Without wheel groups of their own the wheels take the
+/// chassis collider's, which leave the deck out too.
 #[test]
 fn wheels_honour_collision_groups() {
-    for (included, expect_y) in [(true, 1.0), (false, 0.0)] {
+    let all = InteractionGroups::all();
+    let no_deck = InteractionGroups::new(Group::ALL, !Group::GROUP_3, InteractionTestMode::And);
+    for (groups, expect_y) in [(Some(all), 1.0), (Some(no_deck), 0.0), (None, 0.0)] {
         let (mut world, h, s) = world_with_car();
         let deck = InteractionGroups::new(Group::GROUP_3, Group::ALL, InteractionTestMode::And);
         let body = world.insert_body(RigidBodyBuilder::fixed());
@@ -73,11 +76,7 @@ fn wheels_honour_collision_groups() {
             InteractionTestMode::And,
         ));
         let mut car = VehicleController::new(h, s, Model::Default).unwrap();
-        car.wheel_groups = Some(if included {
-            InteractionGroups::all()
-        } else {
-            InteractionGroups::new(Group::ALL, !Group::GROUP_3, InteractionTestMode::And)
-        });
+        car.wheel_groups = groups;
         car.place(&mut world, Placement::at(0.0, 0.0).below(3.0))
             .unwrap();
         for _ in 0..180 {
@@ -87,9 +86,45 @@ fn wheels_honour_collision_groups() {
         let y = world.bodies[h].center_of_mass().y - 0.58;
         assert!(
             (y - expect_y).abs() < 0.1,
-            "deck in groups: {included}: car {y} m up"
+            "wheel groups {groups:?}: car {y} m up"
         );
     }
+}
+
+/// The wheels never see their own chassis: a second, massless collider on the chassis body
+/// that reaches 1.5 m below it, through every wheel's cast (in no solver group, so Rapier
+/// applies no contact of its), leaves the car riding where it rides without it. Seen by the wheels,
+/// it would be ground at their mounts.
+#[test]
+fn the_wheels_never_see_their_own_chassis() {
+    let ride = |skirt: bool| {
+        let (mut world, h, s) = world_with_car();
+        if skirt {
+            // In the wheels' collision groups, out of every solver group: Rapier finds its
+            // contacts with the ground but applies none.
+            world.insert_collider(
+                ColliderBuilder::cuboid(1.5, 0.75, 2.5)
+                    .translation(Vector::new(0.0, -0.75, 0.0))
+                    .density(0.0)
+                    .solver_groups(InteractionGroups::none()),
+                Some(h),
+            );
+        }
+        let mut car = VehicleController::new(h, s, Model::Default).unwrap();
+        car.place(&mut world, Placement::at(0.0, 0.0)).unwrap();
+        for _ in 0..120 {
+            car.update_world(&mut world, &Controls::default()).unwrap();
+            world.step();
+        }
+        let b = &world.bodies[h];
+        (b.center_of_mass().y, b.linvel().length())
+    };
+    let ((y0, v0), (y1, v1)) = (ride(false), ride(true));
+    assert!(v0 < 1e-3 && v1 < 1e-3, "at rest: {v0} and {v1} m/s");
+    assert!(
+        (y1 - y0).abs() < 1e-6,
+        "with the skirt {y1} m, without {y0} m"
+    );
 }
 
 /// The same scene run twice gives the same bits: the chassis state after the crate push.

@@ -1732,4 +1732,87 @@ handbrake = false
         // 130 of the 574 are valid and run to the end.
         assert!(ran > 100, "{ran} of {} ran", sources.len());
     }
+
+    /// A mesh terrain's keys, each seen in what the car stands on. The OBJ (given from memory,
+    /// as a browser gives it) is two 20 m squares at file height 1: the left one of material
+    /// `Deck`, the right one of `Rest` (a name of no surface). `scale = 2` puts them 2 m up; `[terrain.surfaces]` makes
+    /// the deck ice; `surface` and `friction` make every unnamed triangle gravel of μ 0.3. Bad
+    /// values are errors naming their field, and for a terrain other than a mesh the start's y
+    /// changes nothing.
+    #[test]
+    fn mesh_keys_scale_name_and_default_the_surfaces() {
+        use crate::ground::{Cast, Ground};
+        use crate::math::Vec3;
+        const OBJ: &str = "v -20 1 -10\nv 0 1 -10\nv 0 1 10\nv -20 1 10\nv 20 1 -10\nv 20 1 10\n\
+                           usemtl Deck\nf 1 2 3\nf 1 3 4\nusemtl Rest\nf 2 5 6\nf 2 6 3\n";
+        let read = |p: &Path| -> Result<Vec<u8>, crate::ground::MeshError> {
+            assert_eq!(
+                p,
+                Path::new("tracks/two.obj"),
+                "the path is the scenario's folder's"
+            );
+            Ok(OBJ.as_bytes().to_vec())
+        };
+        let parse = |terrain: &str| {
+            Scenario::parse_with(
+                &format!("{MIN}[terrain]\nkind = \"mesh\"\npath = \"two.obj\"\n{terrain}"),
+                Some(Path::new("tracks")),
+                &read,
+            )
+        };
+        let s = parse(
+            "scale = 2.0\nsurface = \"gravel\"\nfriction = 0.3\n[terrain.surfaces]\nDeck = \"ice\"\n",
+        )
+        .unwrap();
+        let down = |x: f64| {
+            s.world()
+                .ground
+                .cast(&Cast::ray(Vec3::new(x, 10.0, 0.0), -Vec3::Y, 20.0))
+                .expect("the squares are under x = ±10")
+        };
+        let (deck, rest) = (down(-10.0), down(10.0));
+        assert!(
+            (deck.point_ws.y - 2.0).abs() < 1e-12,
+            "scaled: {}",
+            deck.point_ws.y
+        );
+        assert_eq!(deck.surface.kind, SurfaceKind::Ice);
+        assert_eq!(deck.surface.friction, SurfaceKind::Ice.surface().friction);
+        assert_eq!(rest.surface.kind, SurfaceKind::Gravel);
+        assert_eq!(rest.surface.friction, 0.3);
+        // Unscaled, the squares are at the file's height; the deck's name alone maps nothing
+        // (it names no surface), so it is the default asphalt too.
+        let plain = parse("").unwrap();
+        let hit = plain
+            .world()
+            .ground
+            .cast(&Cast::ray(Vec3::new(-10.0, 10.0, 0.0), -Vec3::Y, 20.0))
+            .unwrap();
+        assert!((hit.point_ws.y - 1.0).abs() < 1e-12);
+        assert_eq!(hit.surface, Surface::ASPHALT);
+        for (terrain, field) in [
+            ("scale = 0.0\n", "terrain.scale"),
+            ("scale = 2e6\n", "terrain.scale"),
+            (
+                "[terrain.surfaces]\nDeck = \"lava\"\n",
+                "terrain.surfaces.Deck",
+            ),
+            ("surfaces = 3\n", "terrain.surfaces"),
+            ("friction = -1.0\n", "terrain.friction"),
+        ] {
+            let e = parse(terrain).expect_err(terrain);
+            assert_eq!(e.field.as_deref(), Some(field), "{terrain}: {e}");
+        }
+        // Other terrains: the car starts on the ground whatever y says.
+        let at = |y: f64| {
+            Scenario::parse(&format!(
+                "{MIN}[terrain]\nkind = \"plane\"\n[initial]\nposition = [3.0, {y}, 4.0]\nspeed = 5.0\n"
+            ))
+            .unwrap()
+            .run(|_| {})
+            .unwrap()
+            .hash
+        };
+        assert_eq!(at(0.0), at(50.0));
+    }
 }

@@ -964,6 +964,40 @@ mod tests {
         }
     }
 
+    /// Where nothing is near (no barrier, prop or other car within reach of the step), the
+    /// world's step is the car's own: a car driven down the straight at full throttle for 2 s
+    /// ends each tick bit for bit where the library's `Vehicle::step` on the same ground puts
+    /// a copy of it, with no contact. Rapier steps only when something is near (the barrier
+    /// tests above and below).
+    #[test]
+    fn free_of_everything_the_race_car_is_the_librarys_car() {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        let k = straight(&race.track);
+        let t0 = *race.track.sample(k);
+        let h = libm::atan2(t0.tangent.x, t0.tangent.z);
+        race.time = COUNTDOWN;
+        race.cars[0]
+            .vehicle
+            .place(
+                &race.track.ground,
+                Placement::at(t0.pos.x, t0.pos.z).facing(h).moving(20.0),
+            )
+            .unwrap();
+        race.cars[0].projection = race.track.project(t0.pos, Some(k));
+        let mut alone = race.cars[0].vehicle.clone();
+        let full = Controls {
+            throttle: 1.0,
+            ..Default::default()
+        };
+        for tick in 0..(2.0 / DT) as usize {
+            race.tick(full);
+            alone.step(&race.track.ground, &full, DT).unwrap();
+            assert_eq!(race.cars[0].vehicle.state(), alone.state(), "tick {tick}");
+        }
+        assert_eq!(race.stats.barrier_contacts, 0);
+        assert!(alone.body().velocity_ws.length() > 25.0, "it drove");
+    }
+
     fn barrier_stops(model: Model) {
         let mut race = Race::new(0, model).unwrap();
         let t0 = race.track.samples[0];

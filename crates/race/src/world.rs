@@ -8,7 +8,11 @@
 //! the car takes a whole wallwheel step on the track ground (wheels, chassis corners,
 //! substeps) and hands its body the new velocities from its pose before the step
 //! ([`wallwheel_rapier::step_on_ground`]), Rapier steps, and the car takes the body's pose and
-//! velocities back ([`wallwheel_rapier::take_body`]). Between steps the
+//! velocities back ([`wallwheel_rapier::take_body`]). A step where nothing can touch anything
+//! (every prop asleep, and no car's swept chassis box near a barrier's box, a prop or another
+//! car: `World::untouched`) skips Rapier's step: it would only integrate the cars' velocities,
+//! which their own steps have integrated already, so each car keeps its own pose and its body
+//! takes it. Between steps the
 //! [`Vehicle`] holds the car's state (what is placed, restored, replayed and hashed), and its
 //! Rapier body follows it.
 //!
@@ -56,6 +60,10 @@ pub const CAR_RESTITUTION: f64 = 0.3;
 pub const CONE_HEIGHT: f64 = 0.7;
 pub const CONE_RADIUS: f64 = 0.18;
 pub const CONE_MASS: f64 = 3.0;
+/// How near (m) a car's swept chassis box may come to a barrier, a prop or another car's before
+/// the world's step is Rapier's again (see `World::untouched`): well above Rapier's prediction
+/// distance and rounding.
+pub const FREE_MARGIN: f64 = 0.05;
 
 /// Rapier's solver substeps per race step (its default is 4): at 1/120 s one is enough for
 /// cars against walls, each other and cones, and it saves 5,000 instructions of the env-step's
@@ -459,6 +467,16 @@ impl World {
                 let _ = wallwheel_rapier::step_on_ground(v, rb, ground, &none, dt);
             }
         }
+        if self.untouched(cars) {
+            // Rapier's step would only integrate the cars' new velocities, which their own
+            // steps have already done: the bodies take the cars' new poses instead.
+            for (k, car) in cars.iter().enumerate() {
+                wallwheel_rapier::put_body(car.vehicle.body(), &mut self.bodies[self.chassis[k].0]);
+                refused[k] = false;
+                contacts[k] = CarContacts::default();
+            }
+            return;
+        }
         self.pipeline.step(
             Vector::new(0.0, -ground.gravity(), 0.0),
             &self.params,
@@ -479,6 +497,73 @@ impl World {
             refused[k] = wallwheel_rapier::take_body(&mut car.vehicle, rb).is_err();
             contacts[k] = self.contacts_of(k);
         }
+    }
+
+    /// Whether nothing in the world can touch anything else this step, so that Rapier need not
+    /// step: every prop asleep, and no car's chassis box, swept from its pose before the step
+    /// (its body's, still) to the car's after it and grown by [`FREE_MARGIN`], reaching a
+    /// barrier's box, a prop or another car's swept box (bounding boxes, world axes: a
+    /// conservative test).
+    fn untouched(&self, cars: &[Car]) -> bool {
+        if self.props.iter().any(|&h| !self.bodies[h].is_sleeping()) {
+            return false;
+        }
+        let mut swept: Vec<Aabb> = Vec::with_capacity(cars.len());
+        for (k, car) in cars.iter().enumerate() {
+            let (body, collider) = self.chassis[k];
+            let (Some(rb), Some(co)) = (self.bodies.get(body), self.colliders.get(collider)) else {
+                return false;
+            };
+            let b = car.vehicle.body();
+            let q = b.orientation;
+            let rotation = Rotation::from_xyzw(q.x, q.y, q.z, q.w);
+            let p = b.position_ws;
+            let after = Pose::from_parts(
+                Vector::new(p.x, p.y, p.z) - rotation * rb.local_center_of_mass(),
+                rotation,
+            );
+            // The collider's own pose is Rapier's from its last step: take the body's.
+            let (shape, offset) = (co.shape(), co.position_wrt_parent().copied());
+            let offset = offset.unwrap_or(Pose::IDENTITY);
+            let (from, to) = (
+                shape.compute_aabb(&(*rb.position() * offset)),
+                shape.compute_aabb(&(after * offset)),
+            );
+            let grow = Vector::splat(FREE_MARGIN);
+            let aabb = Aabb::new(from.mins.min(to.mins) - grow, from.maxs.max(to.maxs) + grow);
+            if !aabb.mins.is_finite() || !aabb.maxs.is_finite() {
+                return false;
+            }
+            for &h in &self.barriers {
+                let Some(barrier) = self.colliders.get(h) else {
+                    continue;
+                };
+                let Some(compound) = barrier.shape().as_compound() else {
+                    return false;
+                };
+                // The barriers' compounds are placed at the world's origin, unrotated.
+                let local = aabb.transform_by(&barrier.position().inverse());
+                if compound.bvh().intersect_aabb(&local).next().is_some() {
+                    return false;
+                }
+            }
+            // A prop (asleep, so where its last step left it) within the ball around its
+            // body's origin that holds it (the cone's centre, half way up its axis).
+            let reach = f64::sqrt(CONE_RADIUS * CONE_RADIUS + 0.25 * CONE_HEIGHT * CONE_HEIGHT);
+            for &h in &self.props {
+                let c = self.bodies[h].translation();
+                // How far inside the box the centre is (< 0 outside it); NaN counts as near.
+                let d = (c - aabb.mins).min(aabb.maxs - c).min_element();
+                if d.is_nan() || d >= -reach {
+                    return false;
+                }
+            }
+            if swept.iter().any(|other| other.intersects(&aabb)) {
+                return false;
+            }
+            swept.push(aabb);
+        }
+        true
     }
 
     /// Car `k`'s contacts as the last step left them.
@@ -551,10 +636,11 @@ mod tests {
     use crate::track::{Prop, PropKind};
     use wallwheel::Vec3;
 
-    /// A new world on the figure-8 wakes its 24 cones at the first step (their contacts with
-    /// the road start), and they sleep again, upright within 0.01 rad and within a millimetre
-    /// of where the track put them, once still for [`PROP_TIME_UNTIL_SLEEP`]: by the 20th step
-    /// (Rapier's default of 0.5 s kept them awake for 60).
+    /// A new world on the figure-8 leaves its 24 cones asleep where the track put them while
+    /// nothing comes near them: its steps need no Rapier step at all. Woken (as a car's touch
+    /// wakes them), they sleep again, upright within 0.01 rad and within a millimetre of where
+    /// the track put them, once still for [`PROP_TIME_UNTIL_SLEEP`]: by the 20th step (Rapier's
+    /// default of 0.5 s kept them awake for 60).
     #[test]
     fn cones_settle_and_sleep_within_twenty_steps() {
         let track = Track::figure8().unwrap();
@@ -566,8 +652,23 @@ mod tests {
                 .count()
         };
         assert_eq!(track.props.len(), 24);
+        let placed: Vec<_> = (0..24).map(|i| world.prop_pose(i).unwrap()).collect();
+        for _ in 0..60 {
+            world.step(&track.ground, &mut [], &mut [], &mut []);
+        }
+        assert_eq!(awake(&world), 0, "nothing came near the cones");
+        for (i, pose) in placed.iter().enumerate() {
+            assert_eq!(world.prop_pose(i).unwrap(), *pose, "cone {i} moved");
+        }
+        for &h in &world.props {
+            world.bodies[h].wake_up(true);
+        }
         world.step(&track.ground, &mut [], &mut [], &mut []);
-        assert_eq!(awake(&world), 24, "the first step wakes every cone");
+        assert_eq!(
+            awake(&world),
+            24,
+            "a woken cone stays awake for a step at least"
+        );
         let mut asleep_at = None;
         for k in 2..=60 {
             world.step(&track.ground, &mut [], &mut [], &mut []);

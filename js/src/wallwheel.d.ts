@@ -1,11 +1,11 @@
-// Types of the wallwheel package. The classes, functions and option types are generated from
-// the Rust bindings (crates/wallwheel-js) into bindings.d.ts; VehicleSettings and Controls from
+// Types of the wallwheel package's main entry (wallwheel/files has its own, files.d.ts). The
+// classes, functions and option types are generated from the Rust bindings
+// (crates/wallwheel-js/src/game.rs) into bindings.d.ts; VehicleSettings and Controls from
 // the library's own keys at build time (js/build.mjs).
 export {
   Vehicle,
   Fleet,
   Ground,
-  runScenario,
   preset,
   presets,
   models,
@@ -24,7 +24,7 @@ export type {
   FleetOptions,
   WheelTelemetry,
   CarTelemetry,
-  ScenarioResult,
+  MeshOptions,
   SurfaceName,
   ModelName,
   PresetName,

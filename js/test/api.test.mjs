@@ -1,10 +1,15 @@
 // The API as JS game code uses it: narrated scenes with analytic expectations or invariants.
 import assert from "node:assert/strict";
 import { before, test } from "node:test";
+import fs from "node:fs";
+import path from "node:path";
 import * as ww from "wallwheel";
-import { Fleet, Ground, Vehicle, defaultControls, init, models, preset, presets, runScenario } from "wallwheel";
+import { Fleet, Ground, Vehicle, defaultControls, init, models, preset, presets } from "wallwheel";
+import * as files from "wallwheel/files";
+import { meshFile, runScenario } from "wallwheel/files";
+import { root } from "./helpers.mjs";
 
-before(() => init());
+before(() => Promise.all([init(), files.init()]));
 
 const DT = 1 / 120;
 const run = (car, ground, controls, steps) => {
@@ -21,6 +26,16 @@ test("init() is safe to call twice: both calls give the same promise, and the pa
   assert.deepEqual(presets(), ["bmw320i", "sport", "hatchback", "rally", "bench-box"]);
   assert.deepEqual(models(), ["default", "paper", "angular-velocity", "front-wheel", "pacejka"]);
   assert.match(ww.version(), /^\d+\.\d+\.\d+/);
+});
+
+test("the files entry has an init() of its own, also safe to call twice, and only runScenario and meshFile besides", async () => {
+  const a = files.init();
+  assert.equal(files.init(), a);
+  assert.notEqual(a, ww.init(), "a module of its own");
+  assert.equal(await a, undefined);
+  assert.deepEqual(Object.keys(files).sort(), ["init", "meshFile", "runScenario"]);
+  assert.ok(!("runScenario" in ww) && !("meshFile" in ww.Ground), "the core entry has no file readers");
+  assert.equal(runScenario("dt = 0.01\nduration = 0.1\n").steps, 10);
 });
 
 test("a car left on flat ground settles: every wheel touches, its centre one radius up, the suspension at the lever-rule static length", () => {
@@ -266,7 +281,12 @@ test("a three.js geometry's arrays (Float32Array positions, Uint16Array index) a
   }
   // The quad as an OBJ file (1-based indices): the same triangles as the arrays.
   const obj = "v -50 0.5 -50\nv 50 0.5 -50\nv 50 0.5 50\nv -50 0.5 50\nf 1 2 3\nf 1 3 4\n";
-  const fromFile = Ground.meshFile(new TextEncoder().encode(obj), { format: "obj" });
+  const data = meshFile(new TextEncoder().encode(obj), { format: "obj" });
+  assert.deepEqual([...data.indices], [0, 1, 2, 0, 2, 3]);
+  assert.deepEqual([...data.vertices], [...quad.vertices]);
+  assert.deepEqual(data.surfaces, [{ surface: "asphalt", friction: 1 }]);
+  assert.deepEqual([...data.triangleSurfaces], [0, 0]);
+  const fromFile = Ground.mesh(data);
   const drive = (ground) => {
     const car = new Vehicle({ preset: "rally" });
     car.place(ground);
@@ -274,4 +294,52 @@ test("a three.js geometry's arrays (Float32Array positions, Uint16Array index) a
     return car.hash();
   };
   assert.equal(drive(fromFile), drive(Ground.mesh(quad)));
+});
+
+test("an OBJ file's materials become the mesh's surfaces: meshFile's arrays carry them to Ground.mesh, triangle by triangle", () => {
+  // Two squares side by side: x in [0, 10] is "road", x in [10, 20] "verge_02" (a name that
+  // starts with a surface's name is that surface); the surface map names the road concrete.
+  const obj = [
+    "v 0 0 0", "v 10 0 0", "v 10 0 10", "v 0 0 10", "v 20 0 0", "v 20 0 10",
+    "usemtl road", "f 1 4 3 2",
+    "usemtl grass_02", "f 2 3 6 5",
+  ].join("\n");
+  const data = meshFile(new TextEncoder().encode(obj), { format: "obj", surfaces: { road: "concrete" }, surface: "ice" });
+  assert.equal(data.indices.length, 12, "two quads, four triangles");
+  assert.deepEqual(data.surfaces.map((s) => s.surface).sort(), ["concrete", "grass"]);
+  const ground = Ground.mesh({ ...data, gravity: 9.81 });
+  assert.equal(ground.sample(5, 5).surface, "concrete");
+  assert.equal(ground.sample(5, 5).friction, 0.9);
+  assert.equal(ground.sample(15, 5).surface, "grass");
+  assert.equal(ground.sample(15, 5).friction, 0.55);
+  assert.equal(ground.sample(25, 5), undefined, "no ground beside the mesh");
+  // The same surfaces given by hand: triangle k of surfaces[triangleSurfaces[k]].
+  const byHand = Ground.mesh({
+    vertices: data.vertices,
+    indices: data.indices,
+    surfaces: [{ surface: "sand", friction: 0.3 }, { surface: "ice" }],
+    triangleSurfaces: [1, 1, 0, 0],
+  });
+  assert.equal(byHand.sample(5, 5).surface, "ice");
+  assert.equal(byHand.sample(5, 5).friction, 0.1);
+  assert.deepEqual([byHand.sample(15, 5).surface, byHand.sample(15, 5).friction], ["sand", 0.3]);
+});
+
+test("a glTF file through meshFile and Ground.mesh is the scenario's mesh, bit for bit: a car driven over scenes/overpass-over.toml's bridge ends where runScenario's does", () => {
+  const text = fs.readFileSync(path.join(root, "scenes", "overpass-over.toml"), "utf8");
+  const bytes = new Uint8Array(fs.readFileSync(path.join(root, "scenes", "meshes", "overpass.glb")));
+  const r = runScenario(text, { files: { "meshes/overpass.glb": bytes } });
+  const rows = r.csv.trimEnd().split("\n").slice(1).map((line) => line.split(",").map(Number));
+  const last = rows.at(-1);
+  // The scene's [terrain] and [initial] through the API: the mesh, the surface map, the
+  // placement (on a mesh, the highest surface at or below y + 2 m).
+  const ground = Ground.mesh(meshFile(bytes, { format: "glb", surfaces: { concrete: "concrete" } }));
+  const car = new Vehicle();
+  car.place(ground, { x: 0, z: -100, heading: 0, speed: 15, y: 0 });
+  for (let i = 0; i < r.steps; i++) car.step(ground, { throttle: 0.25 }, 0.008333333);
+  // Over z = 0 the car is on the deck, 5 m up (the centre of mass higher still), not under it.
+  const over = rows.find((row) => row[3] > 0);
+  assert.ok(over[2] > 5, `on the deck over z = 0: y ${over[2]}`);
+  assert.deepEqual([...car.position], last.slice(1, 4), "x, y, z");
+  assert.deepEqual([...car.velocity], last.slice(7, 10), "vx, vy, vz");
 });

@@ -2,12 +2,15 @@
 // `field` property), and what the error is about; nothing is changed by a refused call.
 import assert from "node:assert/strict";
 import { before, test } from "node:test";
-import { Fleet, Ground, Vehicle, init, preset, runScenario } from "wallwheel";
+import { Fleet, Ground, Vehicle, init, preset } from "wallwheel";
+import { init as initFiles, meshFile, runScenario } from "wallwheel/files";
 import { throwsNamed } from "./helpers.mjs";
 
-before(() => init());
+before(() => Promise.all([init(), initFiles()]));
 
 const flat = () => Ground.plane();
+// One triangle, for the mesh grounds' errors.
+const tri = { vertices: [0, 0, 0, 1, 0, 0, 0, 0, 1], indices: [0, 1, 2] };
 const placed = () => {
   const car = new Vehicle();
   car.place(flat());
@@ -63,11 +66,24 @@ const cases = [
   ["a mesh index that is a fraction", () => Ground.mesh({ vertices: [0, 0, 0, 1, 0, 0, 0, 0, 1], indices: [0, 1.5, 2] }), "options.indices[1]", /whole number/],
   ["a mesh index past the last vertex", () => Ground.mesh({ vertices: [0, 0, 0, 1, 0, 0, 0, 0, 1], indices: [0, 1, 9] }), "options.indices", /triangle 0 uses vertex 9, but there are 3 vertices/],
   ["mesh indices that are not triples", () => Ground.mesh({ vertices: [0, 0, 0, 1, 0, 0, 0, 0, 1], indices: [0, 1] }), "options.indices", /multiple of 3/],
-  ["a mesh file of an unknown format", () => Ground.meshFile(new Uint8Array(4), { format: "stl" }), "options.format", /expected "glb", "gltf" or "obj"/],
-  ["a mesh file that is not one", () => Ground.meshFile(new Uint8Array([1, 2, 3, 4]), { format: "glb" }), "bytes"],
-  ["a mesh file's surface map naming no surface", () => Ground.meshFile(new Uint8Array(4), { format: "obj", surfaces: { road: "lava" } }), "options.surfaces.road", /must be a surface name/],
+  ["mesh surfaces that are not an array", () => Ground.mesh({ ...tri, surfaces: { surface: "ice" } }), "options.surfaces", /must be an array of \{ surface, friction \} objects/],
+  ["no mesh surfaces", () => Ground.mesh({ ...tri, surfaces: [] }), "options.surfaces", /= 0 surfaces: must be 1 to 256 surfaces/],
+  ["a mesh surface with an unknown name", () => Ground.mesh({ ...tri, surfaces: [{ surface: "lava" }] }), "options.surfaces[0].surface", /unknown surface "lava"/],
+  ["a mesh surface with a misspelt key", () => Ground.mesh({ ...tri, surfaces: [{ surfce: "ice" }] }), "options.surfaces[0].surfce", /unknown key/],
+  ["a triangle's surface index past the surfaces", () => Ground.mesh({ ...tri, surfaces: [{}], triangleSurfaces: [1] }), "options.triangleSurfaces[0]", /= 1: must be an index into options.surfaces, in \[0, 1\)/],
+  ["more surface indices than triangles", () => Ground.mesh({ ...tri, surfaces: [{}], triangleSurfaces: [0, 0] }), "options.triangleSurfaces", /2 indices for 1 triangles/],
+  ["surface indices without surfaces", () => Ground.mesh({ ...tri, triangleSurfaces: [0] }), "options.triangleSurfaces", /needs options.surfaces/],
+  ["a mesh of surfaces and a surface both", () => Ground.mesh({ ...tri, surfaces: [{}], surface: "ice" }), "options.surface", /not both/],
+  // Mesh files (wallwheel/files).
+  ["a mesh file of an unknown format", () => meshFile(new Uint8Array(4), { format: "stl" }), "options.format", /expected "glb", "gltf" or "obj"/],
+  ["a mesh file without options", () => meshFile(new Uint8Array(4)), "options", /must be an object with format/],
+  ["a mesh file that is not one", () => meshFile(new Uint8Array([1, 2, 3, 4]), { format: "glb" }), "bytes"],
+  ["a mesh file's surface map naming no surface", () => meshFile(new Uint8Array(4), { format: "obj", surfaces: { road: "lava" } }), "options.surfaces.road", /must be a surface name/],
+  ["a mesh file with a misspelt option", () => meshFile(new Uint8Array(4), { format: "obj", gravity: 9.81 }), "options.gravity", /unknown key/],
+  ["a mesh file at scale 0", () => meshFile(new Uint8Array(4), { format: "obj", scale: 0 }), "options.scale", /= 0: must be finite and > 0/],
   ["a mesh scenario without its file", () => runScenario('dt = 0.01\nduration = 1\n[terrain]\nkind = "mesh"\npath = "meshes/a.glb"\n'), "terrain.path", /not among the files given to runScenario/],
   ["a scenario's file that is not bytes", () => runScenario("dt = 0.01\nduration = 1\n", { files: { "a.glb": "x" } }), "options.files.a.glb", /must be a Uint8Array/],
+  ["runScenario with a misspelt option", () => runScenario("dt = 0.01\nduration = 1\n", { file: {} }), "options.file", /unknown key: expected one of files/],
   // Fleets.
   ["a fleet of a fractional count", () => new Fleet({ count: 1.5 }), "options.count", /whole number in \[0, 100000\]/],
   ["a fleet stepped with too few controls", () => {

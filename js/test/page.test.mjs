@@ -1,7 +1,8 @@
 // The three.js example page in headless Chromium (Debian's, through playwright-core): served on
-// 127.0.0.1 by examples/serve.mjs (started and stopped here), it loads without console errors,
-// draws a canvas that is not blank, and the keys drive the car: ArrowUp moves it forward,
-// ArrowLeft steers the front wheels left, a handbrake turn lays skid marks.
+// 127.0.0.1 by examples/serve.mjs (started and stopped here), it loads without console errors
+// and with the core module only (no wallwheel/files), draws a canvas that is not blank, and the
+// keys drive the car: ArrowUp moves it forward, ArrowLeft steers the front wheels left, a
+// handbrake turn lays skid marks.
 // Env: CHROMIUM (the browser; default `command -v chromium`), SCREENSHOT (where to save the
 // page after the drive; default target/js-e2e/three.png).
 import assert from "node:assert/strict";
@@ -15,6 +16,7 @@ import { root } from "./helpers.mjs";
 
 let server, browser, page;
 const errors = [];
+const requests = [];
 const screenshot = process.env.SCREENSHOT || path.join(root, "target", "js-e2e", "three.png");
 
 before(async () => {
@@ -34,6 +36,7 @@ before(async () => {
     if (m.type() === "error" || m.type() === "warning") errors.push(`console.${m.type()}: ${m.text()} (${m.location().url})`);
   });
   page.on("requestfailed", (r) => errors.push(`request failed: ${r.url()}`));
+  page.on("request", (r) => requests.push(r.url()));
   page.on("response", (r) => {
     if (r.status() >= 400) errors.push(`HTTP ${r.status()}: ${r.url()}`);
   });
@@ -75,6 +78,12 @@ test("the page loads without console errors and the simulation runs", async () =
   const s = await state();
   assert.ok(s.steps > 0, `${s.steps} physics steps`);
   assert.equal(await page.locator("#error").textContent(), "");
+});
+
+test("the page loads the core module only, not wallwheel/files", () => {
+  const pkgFiles = requests.filter((u) => u.includes("/pkg/")).map((u) => u.split("/pkg/")[1]);
+  assert.ok(pkgFiles.includes("wallwheel.js") && pkgFiles.includes("wasm.js"), pkgFiles.join(", "));
+  assert.deepEqual(pkgFiles.filter((f) => f.startsWith("files")), []);
 });
 
 test("the canvas is not blank: many colours, sky and ground both", async () => {

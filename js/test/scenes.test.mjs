@@ -1,12 +1,12 @@
-// Every scene file, run through the package's runScenario in node (wasm), gives exactly what the
-// native runner gives: the hash `wallwheel hash` prints and the CSV `wallwheel run --out`
-// writes, byte for byte.
+// Every scene file, run through the package's runScenario (the wallwheel/files entry) in node
+// (wasm), gives exactly what the native runner gives: the hash `wallwheel hash` prints and the
+// CSV `wallwheel run --out` writes, byte for byte.
 import assert from "node:assert/strict";
 import fs from "node:fs";
 import os from "node:os";
 import path from "node:path";
 import { before, after, test } from "node:test";
-import { init, runScenario } from "wallwheel";
+import { init, runScenario } from "wallwheel/files";
 import { native, root, sceneFiles } from "./helpers.mjs";
 
 let tmp;

@@ -58,7 +58,7 @@ pub use ground::{
 #[cfg(feature = "mesh")]
 pub use ground::{Mesh, MeshError};
 pub use math::{Mat3, Quat, Vec3};
-#[cfg(feature = "scenario")]
+#[cfg(feature = "keys")]
 pub use settings::KeyError;
 pub use settings::{
     AssistSettings, BodySettings, BrakeSettings, Contact, Controls, Differential, Drive,

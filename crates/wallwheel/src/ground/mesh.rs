@@ -283,6 +283,17 @@ impl Mesh {
         self.data.surfaces[self.data.surface_of[k] as usize]
     }
 
+    /// Each triangle's index into [`Mesh::surfaces`] (one per triangle of [`Mesh::triangles`]):
+    /// with the vertices and triangles, what [`Mesh::new`] takes to build this mesh again.
+    pub fn surface_indices(&self) -> &[u8] {
+        &self.data.surface_of
+    }
+
+    /// The surfaces the triangles index (at least one).
+    pub fn surfaces(&self) -> &[Surface] {
+        &self.data.surfaces
+    }
+
     /// The box around every triangle: (min corner, max corner) (world, m).
     pub fn bounds(&self) -> (Vec3, Vec3) {
         (self.data.mins, self.data.maxs)
@@ -666,6 +677,45 @@ mod tests {
 
     /// The slab test's branch-free form for rays with no zero component gives the entry of the
     /// general form to the bit, on boxes the ray enters, misses, starts in, or enters late.
+    /// A mesh's vertices, triangles, surface indices and surfaces build the same mesh again
+    /// (what the JS package's `meshFile` hands to `Ground.mesh`): degenerate triangles were
+    /// dropped once, the surfaces stay with their triangles, and every cast answers the same.
+    #[test]
+    fn a_mesh_rebuilt_from_its_parts_is_the_same_mesh() {
+        let v = [(0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0), (8.0, 0.0)]
+            .map(|(x, z)| Vec3::new(x, 0.1 * x, z))
+            .to_vec();
+        // Triangle 1 is degenerate (a repeated corner): dropped, and the surface index of the
+        // triangle after it moves with it.
+        let t = vec![[0, 1, 2], [1, 1, 2], [0, 2, 3], [1, 4, 2]];
+        let grass = SurfaceKind::Grass.surface();
+        let m = Mesh::new(
+            v,
+            t,
+            vec![0, 1, 1, 2],
+            vec![Surface::ASPHALT, grass, SurfaceKind::Ice.surface()],
+        )
+        .unwrap();
+        assert_eq!(m.triangles(), &[[0, 1, 2], [0, 2, 3], [1, 4, 2]]);
+        assert_eq!(m.surface_indices(), &[0, 1, 2]);
+        assert_eq!(m.surface(1), grass);
+        let again = Mesh::new(
+            m.vertices().to_vec(),
+            m.triangles().to_vec(),
+            m.surface_indices().to_vec(),
+            m.surfaces().to_vec(),
+        )
+        .unwrap();
+        assert!(!Arc::ptr_eq(&m.data, &again.data));
+        assert_eq!(again, m);
+        let mut seed = 5;
+        for _ in 0..200 {
+            let o = Vec3::new(9.0 * lcg(&mut seed) - 0.5, 2.0, 5.0 * lcg(&mut seed) - 0.5);
+            let c = Cast::sphere(o, -Vec3::Y, 4.0, 0.3);
+            assert_eq!(m.cast(&c), again.cast(&c), "{c:?}");
+        }
+    }
+
     #[test]
     fn the_plain_slab_test_is_the_general_one() {
         let mut seed = 11;

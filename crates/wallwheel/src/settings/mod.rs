@@ -643,7 +643,7 @@ impl VehicleSettings {
 }
 
 /// A settings key that could not be applied (see [`VehicleSettings::with_keys`]).
-#[cfg(feature = "scenario")]
+#[cfg(feature = "keys")]
 #[derive(Clone, Debug, PartialEq)]
 pub enum KeyError {
     /// The key is not a setting.
@@ -655,7 +655,7 @@ pub enum KeyError {
     Together(String),
 }
 
-#[cfg(feature = "scenario")]
+#[cfg(feature = "keys")]
 impl core::fmt::Display for KeyError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
@@ -665,12 +665,12 @@ impl core::fmt::Display for KeyError {
         }
     }
 }
-#[cfg(feature = "scenario")]
+#[cfg(feature = "keys")]
 impl std::error::Error for KeyError {}
 
 /// Settings by their flat keys, as TOML values: what a scenario file's `[vehicle]` table and the
 /// bindings' settings objects hold. One implementation of the keys' rules for all of them.
-#[cfg(feature = "scenario")]
+#[cfg(feature = "keys")]
 impl VehicleSettings {
     /// The settings as a table of their flat keys (`mass`, `mu_max`, `gear_ratios`, …).
     pub fn to_table(&self) -> toml::Table {
@@ -1031,7 +1031,7 @@ mod tests {
 
     /// Serde sees one flat map of exactly [`KEYS`]; every preset comes back from it unchanged,
     /// a key left out keeps the bmw320i's value, and a wrong type names serde's expectation.
-    #[cfg(feature = "scenario")]
+    #[cfg(feature = "keys")]
     #[test]
     fn settings_are_one_flat_map_of_their_keys() {
         for name in PRESETS {

@@ -2,7 +2,8 @@
 // 127.0.0.1 by examples/serve.mjs (started and stopped here), it loads without console errors
 // and with the core module only (no wallwheel/files), draws a canvas that is not blank, and the
 // keys drive the car: ArrowUp moves it forward, ArrowLeft steers the front wheels left, a
-// handbrake turn lays skid marks.
+// handbrake turn lays skid marks; then the page imports the files entry and runs a scenario to
+// node's bits.
 // Env: CHROMIUM (the browser; default `command -v chromium`), SCREENSHOT (where to save the
 // page after the drive; default target/js-e2e/three.png).
 import assert from "node:assert/strict";
@@ -11,6 +12,7 @@ import fs from "node:fs";
 import path from "node:path";
 import { after, before, test } from "node:test";
 import { chromium } from "playwright-core";
+import { init as initFiles, runScenario } from "wallwheel/files";
 import { serve } from "../examples/serve.mjs";
 import { root } from "./helpers.mjs";
 
@@ -139,4 +141,18 @@ test("a handbrake turn at speed lays skid marks", async () => {
   fs.mkdirSync(path.dirname(screenshot), { recursive: true });
   await page.screenshot({ path: screenshot });
   assert.deepEqual(errors, [], "no console errors during the drive");
+});
+
+test("the files entry loads in the page too, from a plain module import: its init() twice, and a scenario's bits as in node", async () => {
+  const text = "dt = 0.01\nduration = 2\n[vehicle]\npreset = \"rally\"\n[[controls]]\nt = 0\nthrottle = 1\nsteer = 0.2\n";
+  const inPage = await page.evaluate(async (text) => {
+    const files = await import(new URL("../../pkg/files.js", location.href).href);
+    const [a, b] = [files.init(), files.init()];
+    await a;
+    return { same: a === b, hash: files.runScenario(text).hash };
+  }, text);
+  await initFiles();
+  assert.equal(inPage.same, true);
+  assert.equal(inPage.hash, runScenario(text).hash);
+  assert.deepEqual(errors, []);
 });

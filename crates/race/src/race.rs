@@ -929,19 +929,7 @@ mod tests {
     #[test]
     fn no_tunnelling_at_top_speed() {
         for angle in [core::f64::consts::FRAC_PI_2, 0.52] {
-            let mut race = Race::new(0, Model::Default).unwrap();
-            let k = straight(&race.track);
-            let t0 = *race.track.sample(k);
-            let h = libm::atan2(t0.tangent.x, t0.tangent.z) + angle;
-            race.time = COUNTDOWN;
-            race.cars[0]
-                .vehicle
-                .place(
-                    &race.track.ground,
-                    Placement::at(t0.pos.x, t0.pos.z).facing(h).moving(70.0),
-                )
-                .unwrap();
-            race.cars[0].projection = race.track.project(t0.pos, Some(k));
+            let (mut race, t0) = on_the_straight(angle, 70.0);
             let mut max_lat = f64::MIN;
             for _ in 0..(1.0 / DT) as usize {
                 race.tick(Controls::default());
@@ -971,19 +959,7 @@ mod tests {
     /// tests above and below).
     #[test]
     fn free_of_everything_the_race_car_is_the_librarys_car() {
-        let mut race = Race::new(0, Model::Default).unwrap();
-        let k = straight(&race.track);
-        let t0 = *race.track.sample(k);
-        let h = libm::atan2(t0.tangent.x, t0.tangent.z);
-        race.time = COUNTDOWN;
-        race.cars[0]
-            .vehicle
-            .place(
-                &race.track.ground,
-                Placement::at(t0.pos.x, t0.pos.z).facing(h).moving(20.0),
-            )
-            .unwrap();
-        race.cars[0].projection = race.track.project(t0.pos, Some(k));
+        let (mut race, _) = on_the_straight(0.0, 20.0);
         let mut alone = race.cars[0].vehicle.clone();
         let full = Controls {
             throttle: 1.0,
@@ -1030,6 +1006,26 @@ mod tests {
 
     /// A straight, level stretch of the circuit: the sample whose next 60 m curve and climb
     /// least.
+    /// A race after its countdown with its one car on the centre line at the start of the
+    /// circuit's straightest stretch, turned `angle` rad left of the track's direction and
+    /// moving at `speed` m/s; and the track's sample there.
+    fn on_the_straight(angle: f64, speed: f64) -> (Race, crate::track::TrackSample) {
+        let mut race = Race::new(0, Model::Default).unwrap();
+        let k = straight(&race.track);
+        let t0 = *race.track.sample(k);
+        let h = libm::atan2(t0.tangent.x, t0.tangent.z) + angle;
+        race.time = COUNTDOWN;
+        race.cars[0]
+            .vehicle
+            .place(
+                &race.track.ground,
+                Placement::at(t0.pos.x, t0.pos.z).facing(h).moving(speed),
+            )
+            .unwrap();
+        race.cars[0].projection = race.track.project(t0.pos, Some(k));
+        (race, t0)
+    }
+
     fn straight(track: &Track) -> usize {
         let n = track.len();
         (0..n)

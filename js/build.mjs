@@ -121,6 +121,24 @@ try {
     if (hits !== 1) throw new Error(`${m.glue}.js: expected the .wasm URL fallback once, found it ${hits} times`);
     glue = glue.replace(fallback, "");
     if (glue.includes("import.meta.url")) throw new Error(`${m.glue}.js still refers to import.meta.url`);
+    // wasm-bindgen checks a class argument (a Ground, a Vehicle) with an Error that names no
+    // field: name it after the class, as every such parameter is (`ground`, `vehicle`).
+    const assertClass = /function _assertClass\(instance, klass\) \{\n {4}if \(!\(instance instanceof klass\)\) \{\n {8}throw new Error\(`expected instance of \$\{klass\.name\}`\);\n {4}\}\n\}/g;
+    const classChecks = glue.match(assertClass)?.length ?? 0;
+    if (classChecks > 1 || (classChecks === 0 && glue.includes("_assertClass("))) {
+      throw new Error(`${m.glue}.js: expected wasm-bindgen's _assertClass at most once, in its known form`);
+    }
+    glue = glue.replace(assertClass, [
+      "function _assertClass(instance, klass) {",
+      "    if (!(instance instanceof klass)) {",
+      "        const field = klass.name[0].toLowerCase() + klass.name.slice(1);",
+      "        const got = instance === null ? \"null\" : typeof instance === \"object\" ? \"an object\" : String(instance);",
+      "        const e = new Error(\"`\" + field + \"`: must be a \" + klass.name + \", got \" + got);",
+      "        e.field = field;",
+      "        throw e;",
+      "    }",
+      "}",
+    ].join("\n"));
     fs.writeFileSync(path.join(pkg, `${m.glue}.js`), glue);
     fs.copyFileSync(path.join(dir, `${m.glue}.d.ts`), path.join(pkg, `${m.glue}.d.ts`));
 

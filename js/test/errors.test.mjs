@@ -34,6 +34,18 @@ const cases = [
   ["setSettings with an unknown key", () => placed().setSettings({ wings: 2 }), "settings.wings", /unknown vehicle setting/],
   ["setModel with an unknown model", () => placed().setModel("x"), "model"],
   ["preset() with an unknown name", () => preset("x"), "name", /unknown preset/],
+  // Arguments of the wrong type (wasm-bindgen's own conversions do not check them).
+  ["setModel given a number", () => placed().setModel(5), "model", /must be a string, got 5/],
+  ["preset() given a number", () => preset(5), "name", /must be a string, got 5/],
+  ["a step on no ground", () => placed().step(undefined, {}, 0.01), "ground", /must be a Ground, got undefined/],
+  ["a place on null", () => new Vehicle().place(null), "ground", /must be a Ground, got null/],
+  ["a step on a plain object", () => placed().step({}, {}, 0.01), "ground", /must be a Ground, got an object/],
+  ["a fleet given something that is not a car", () => new Fleet({ count: 0 }).push({}), "vehicle", /must be a Vehicle, got an object/],
+  ["an impulse that is a string", () => placed().applyImpulse("up", [0, 0, 0]), "impulse"],
+  ["an impulse point of two numbers", () => placed().applyImpulse([0, 1, 0], [0, 0]), "point", /three finite numbers/],
+  ["a snapshot that is a number", () => placed().restore(5), "snapshot", /must be a Uint8Array, got 5/],
+  ["a mesh file that is a string", () => meshFile("track.glb", { format: "glb" }), "bytes", /must be a Uint8Array, got "track.glb"/],
+  ["runScenario without text", () => runScenario(undefined), "text", /must be a string, got undefined/],
   // Placing.
   ["a placement that is NaN", () => new Vehicle().place(flat(), { x: NaN }), "placement.x", /must be a finite number, got NaN/],
   ["a placement with a misspelt key", () => new Vehicle().place(flat(), { headin: 1 }), "placement.headin", /unknown key/],

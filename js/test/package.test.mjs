@@ -102,6 +102,15 @@ const bundle = async (entry) => {
 /** Some of an embedded module's base64: present in a bundle that carries the module. */
 const embedded = (file) => fs.readFileSync(path.join(pkg, file), "utf8").split('"')[1].slice(1000, 1100);
 
+// Issue 13's size target holds for the module a game loads: the core's wasm, gzipped (as it is
+// embedded, base64 of the gzip stream), is at most 250 KB.
+test("the core's wasm is at most 250,000 bytes gzipped", () => {
+  const gzipped = Buffer.from(fs.readFileSync(path.join(pkg, "wasm.js"), "utf8").split('"')[1], "base64");
+  assert.equal(gzipped[0], 0x1f, "a gzip stream");
+  assert.equal(gzipped[1], 0x8b, "a gzip stream");
+  assert.ok(gzipped.length <= 250_000, `${gzipped.length} bytes`);
+});
+
 test("esbuild bundles it for the browser with no configuration, and the bundle gives the same bits", async () => {
   const out = await bundle("main.js");
   assert.deepEqual(node(out), node("main.js"));

@@ -156,3 +156,37 @@ test("the files entry loads in the page too, from a plain module import: its ini
   assert.equal(inPage.hash, runScenario(text).hash);
   assert.deepEqual(errors, []);
 });
+
+test("a gamepad drives: the right trigger is the throttle and the left stick steers", async () => {
+  // A pad as the Gamepad API reports it: the right trigger (button 7) fully pressed, the stick
+  // (axis 0) at `axis`.
+  const pad = (axis) =>
+    page.evaluate((axis) => {
+      const buttons = Array.from({ length: 17 }, (_, i) => ({ value: i === 7 ? 1 : 0, pressed: i === 7 }));
+      const pads = [{ connected: true, axes: [axis, 0, 0, 0], buttons }];
+      Object.defineProperty(navigator, "getGamepads", { value: () => pads, configurable: true });
+    }, axis);
+  const read = () =>
+    page.evaluate(() => {
+      const { car } = window.example;
+      return { steer: car.wheels().steer[0], throttle: car.telemetry().throttle };
+    });
+  /** The most of `key` over the samples until it passes `over` or 20 s passed. */
+  const most = async (key, over) => {
+    let m = (await read())[key];
+    const end = Date.now() + 20_000;
+    while (!(m > over) && Date.now() < end) {
+      await page.waitForTimeout(100);
+      m = Math.max(m, (await read())[key]);
+    }
+    return m;
+  };
+  await pad(0);
+  const throttle = await most("throttle", 0.9);
+  await pad(-1);
+  const steer = await most("steer", 0.05);
+  await page.evaluate(() => Object.defineProperty(navigator, "getGamepads", { value: () => [], configurable: true }));
+  assert.ok(throttle > 0.9, `throttle at most ${throttle} with the trigger pressed`);
+  assert.ok(steer > 0.05, `front wheel steered ${steer} rad with the stick left (left is +)`);
+  assert.deepEqual(errors, []);
+});

@@ -3,7 +3,8 @@
 //! the plain arrays that `Ground.mesh` of the `wallwheel` entry takes).
 
 use crate::{
-    check_keys, get, hex, named, number, object, out_of_range, set, shown, string, surface_from,
+    bytes_arg, check_keys, get, hex, named, number, object, out_of_range, set, shown, string,
+    string_arg, surface_from,
 };
 use js_sys::{Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use std::collections::BTreeMap;
@@ -29,9 +30,10 @@ use wasm_bindgen::JsCast;
 /// scenario's `[terrain] kind = "mesh"` drives on, bit for bit.
 #[wasm_bindgen(js_name = meshFile, unchecked_return_type = "MeshData")]
 pub fn mesh_file(
-    bytes: &[u8],
+    #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
     #[wasm_bindgen(unchecked_param_type = "MeshFileOptions")] options: JsValue,
 ) -> Result<JsValue, JsValue> {
+    let bytes = bytes_arg(&bytes, "bytes")?;
     let o = object(&options, "options")?
         .ok_or_else(|| named("options", "must be an object with format"))?;
     check_keys(
@@ -85,7 +87,7 @@ pub fn mesh_file(
         default: surface_from(&o, "options")?,
         surfaces,
     };
-    let m = wallwheel::ground::load::mesh_from_bytes(bytes, format, None, &options)
+    let m = wallwheel::ground::load::mesh_from_bytes(&bytes, format, None, &options)
         .map_err(|e| named("bytes", e))?;
     let o = Object::new();
     let xyz: Vec<f64> = m.vertices().iter().flat_map(|v| v.to_array()).collect();
@@ -152,7 +154,11 @@ extern "C" {
 /// path as the scenario writes it). An invalid scenario throws an `Error` naming the line and
 /// the field (`field`, `line`, `column` properties).
 #[wasm_bindgen(js_name = runScenario, unchecked_return_type = "ScenarioResult")]
-pub fn run_scenario(text: &str, options: Option<ScenarioOptions>) -> Result<JsValue, JsValue> {
+pub fn run_scenario(
+    #[wasm_bindgen(unchecked_param_type = "string")] text: JsValue,
+    options: Option<ScenarioOptions>,
+) -> Result<JsValue, JsValue> {
+    let text = string_arg(&text, "text")?;
     let mut files = BTreeMap::new();
     let options: JsValue = options.map_or(JsValue::UNDEFINED, Into::into);
     if let Some(o) = object(&options, "options")? {
@@ -171,7 +177,7 @@ pub fn run_scenario(text: &str, options: Option<ScenarioOptions>) -> Result<JsVa
             }
         }
     }
-    let (hash, csv) = scenario_csv(text, &files).map_err(|e| {
+    let (hash, csv) = scenario_csv(&text, &files).map_err(|e| {
         let err = js_sys::Error::new(&e.to_string());
         let _ = Reflect::set(
             &err,

@@ -3,8 +3,8 @@
 //! settings go from JS values to `toml::Value`s and through the library's serde.
 
 use crate::{
-    check_keys, get, hex, named, number, object, out_of_range, set, shown, string, surface_from,
-    whole,
+    bytes_arg, check_keys, get, hex, named, number, object, out_of_range, set, shown, string,
+    string_arg, surface_from, whole,
 };
 use js_sys::{Array, Float32Array, Float64Array, Object, Reflect, Uint8Array};
 use serde::Deserialize;
@@ -125,8 +125,13 @@ fn settings_value(s: &VehicleSettings) -> JsValue {
 /// A preset's settings as a plain object with the library's flat keys (the keys of scenario
 /// files' `[vehicle]` table; units and ranges in docs/scenario.md).
 #[wasm_bindgen(unchecked_return_type = "VehicleSettings")]
-pub fn preset(name: &str) -> Result<JsValue, JsValue> {
-    Ok(settings_value(&preset_settings(name, "name")?))
+pub fn preset(
+    #[wasm_bindgen(unchecked_param_type = "string")] name: JsValue,
+) -> Result<JsValue, JsValue> {
+    Ok(settings_value(&preset_settings(
+        &string_arg(&name, "name")?,
+        "name",
+    )?))
 }
 
 /// The controls with every key at its default (all zero, all false).
@@ -970,8 +975,12 @@ impl Vehicle {
 
     /// Switch the wheel model (a name of `models()`); the state is kept.
     #[wasm_bindgen(js_name = setModel)]
-    pub fn set_model(&mut self, model: &str) -> Result<(), JsValue> {
-        self.inner.set_model(model_named(model, "model")?);
+    pub fn set_model(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "string")] model: JsValue,
+    ) -> Result<(), JsValue> {
+        let name = string_arg(&model, "model")?;
+        self.inner.set_model(model_named(&name, "model")?);
         Ok(())
     }
 
@@ -1012,15 +1021,19 @@ impl Vehicle {
     /// Apply an impulse `impulse` (world, N·s, `[x, y, z]`) at world point `point` (m):
     /// collisions the game resolves itself.
     #[wasm_bindgen(js_name = applyImpulse)]
-    pub fn apply_impulse(&mut self, impulse: &[f64], point: &[f64]) -> Result<(), JsValue> {
-        let v = |a: &[f64], field: &str| match a {
+    pub fn apply_impulse(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "ArrayLike<number>")] impulse: JsValue,
+        #[wasm_bindgen(unchecked_param_type = "ArrayLike<number>")] point: JsValue,
+    ) -> Result<(), JsValue> {
+        let v = |a: &JsValue, field: &str| match heights_from(a, field)?.as_slice() {
             [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => {
                 Ok(Vec3::new(*x, *y, *z))
             }
             _ => Err(named(field, "must be [x, y, z], three finite numbers")),
         };
         self.inner
-            .apply_impulse(v(impulse, "impulse")?, v(point, "point")?)
+            .apply_impulse(v(&impulse, "impulse")?, v(&point, "point")?)
             .map_err(|e| named(e.field, e))
     }
 
@@ -1030,8 +1043,12 @@ impl Vehicle {
     }
 
     /// Continue from `snapshot()` bytes.
-    pub fn restore(&mut self, bytes: &[u8]) -> Result<(), JsValue> {
-        let s = VehicleState::from_bytes(bytes).map_err(|e| named("snapshot", e))?;
+    pub fn restore(
+        &mut self,
+        #[wasm_bindgen(unchecked_param_type = "Uint8Array")] bytes: JsValue,
+    ) -> Result<(), JsValue> {
+        let bytes = bytes_arg(&bytes, "snapshot")?;
+        let s = VehicleState::from_bytes(&bytes).map_err(|e| named("snapshot", e))?;
         self.inner.restore(&s).map_err(|e| named("snapshot", e))
     }
 

@@ -67,6 +67,25 @@ pub(crate) fn shown(v: &JsValue) -> String {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Arguments: taken as `JsValue`s and checked here, because wasm-bindgen's own conversions of a
+// `&str` or `&[u8]` parameter do not check the value's type (a number given for a string reads
+// past the module's memory and traps).
+
+/// A string argument, or an error naming `field`.
+pub(crate) fn string_arg(v: &JsValue, field: &str) -> Result<String, JsValue> {
+    v.as_string()
+        .ok_or_else(|| named(field, format!("must be a string, got {}", shown(v))))
+}
+
+/// A Uint8Array argument's bytes, or an error naming `field`.
+pub(crate) fn bytes_arg(v: &JsValue, field: &str) -> Result<Vec<u8>, JsValue> {
+    use wasm_bindgen::JsCast;
+    v.dyn_ref::<js_sys::Uint8Array>()
+        .map(|a| a.to_vec())
+        .ok_or_else(|| named(field, format!("must be a Uint8Array, got {}", shown(v))))
+}
+
+// ---------------------------------------------------------------------------------------------
 // Reading plain JS objects
 
 /// `v` as a plain object (`undefined`/`null` give `None`), or an error naming `field`.

@@ -131,6 +131,35 @@ test("ArrowLeft steers the front wheels left, the rear ones not", async () => {
   assert.equal(s.steer[3], 0);
 });
 
+test("the wheels are drawn from the telemetry: at each wheel's centre, turned by its steering, rolled by its spin", async () => {
+  await page.keyboard.down("ArrowLeft");
+  await holdUntil(["ArrowUp"], (s) => s.steer[0] > 0.05, 10_000);
+  // Read between two frames: the telemetry the last frame drew.
+  const { w, drawn } = await page.evaluate(() => {
+    const w = window.example.car.wheels();
+    return { w: { position: [...w.position], steer: [...w.steer], spin: [...w.spin] }, drawn: window.example.drawn() };
+  });
+  await page.keyboard.up("ArrowLeft");
+  // q = conj(body) * wheel: the wheel's turn relative to the body, [x, y, z, w].
+  const [bx, by, bz, bw] = drawn.body;
+  const rel = ([x, y, z, qw]) => [
+    bw * x - bx * qw - by * z + bz * y,
+    bw * y - by * qw - bz * x + bx * z,
+    bw * z - bz * qw - bx * y + by * x,
+    bw * qw + bx * x + by * y + bz * z,
+  ];
+  for (let i = 0; i < 4; i++) {
+    const d = drawn.wheels[i];
+    assert.deepEqual(d.position, w.position.slice(3 * i, 3 * i + 3), `wheel ${i} at its centre`);
+    assert.equal(d.roll, w.spin[i], `wheel ${i} rolled by its spin`);
+    const [x, y, z, qw] = rel(d.quaternion);
+    const half = w.steer[i] / 2;
+    assert.ok(Math.abs(x) < 1e-6 && Math.abs(z) < 1e-6, `wheel ${i} turned about the body's up axis only: ${[x, y, z, qw]}`);
+    assert.ok(Math.abs(Math.abs(y) - Math.abs(Math.sin(half))) < 1e-6 && Math.abs(Math.abs(qw) - Math.cos(half)) < 1e-6 && y * qw * half >= 0, `wheel ${i} turned by its steering ${w.steer[i]}: ${[x, y, z, qw]}`);
+  }
+  assert.ok(w.steer[0] > 0.05 && w.steer[2] === 0, "a front wheel steered, a rear one not");
+});
+
 test("a handbrake turn at speed lays skid marks", async () => {
   await holdUntil(["ArrowUp"], (s) => s.speed > 10, 30_000);
   await page.keyboard.down("ArrowLeft");

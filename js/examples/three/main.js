@@ -274,5 +274,15 @@ addEventListener("resize", () => {
 });
 
 // For the page's end-to-end test (js/test/page.test.mjs).
-window.example = { car, ground, stats, skids: () => skidCount };
+window.example = {
+  car,
+  ground,
+  stats,
+  skids: () => skidCount,
+  // What was drawn: the body's and each wheel's pose, and each tyre's roll about its axle.
+  drawn: () => ({
+    body: body.quaternion.toArray(),
+    wheels: wheels.map(({ group, roll }) => ({ position: group.position.toArray(), quaternion: group.quaternion.toArray(), roll: roll.rotation.x })),
+  }),
+};
 requestAnimationFrame(frame);

@@ -1004,8 +1004,6 @@ mod tests {
         assert_eq!(race.cars[0].resets, 0);
     }
 
-    /// A straight, level stretch of the circuit: the sample whose next 60 m curve and climb
-    /// least.
     /// A race after its countdown with its one car on the centre line at the start of the
     /// circuit's straightest stretch, turned `angle` rad left of the track's direction and
     /// moving at `speed` m/s; and the track's sample there.
@@ -1026,6 +1024,8 @@ mod tests {
         (race, t0)
     }
 
+    /// A straight, level stretch of the circuit: the sample whose next 60 m curve and climb
+    /// least.
     fn straight(track: &Track) -> usize {
         let n = track.len();
         (0..n)

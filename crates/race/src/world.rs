@@ -508,6 +508,8 @@ impl World {
         if self.props.iter().any(|&h| !self.bodies[h].is_sleeping()) {
             return false;
         }
+        // The ball around a cone's body origin (its centre, half way up its axis) that holds it.
+        let reach = f64::sqrt(CONE_RADIUS * CONE_RADIUS + 0.25 * CONE_HEIGHT * CONE_HEIGHT);
         let mut swept: Vec<Aabb> = Vec::with_capacity(cars.len());
         for (k, car) in cars.iter().enumerate() {
             let (body, collider) = self.chassis[k];
@@ -548,8 +550,7 @@ impl World {
                 }
             }
             // A prop (asleep, so where its last step left it) within the ball around its
-            // body's origin that holds it (the cone's centre, half way up its axis).
-            let reach = f64::sqrt(CONE_RADIUS * CONE_RADIUS + 0.25 * CONE_HEIGHT * CONE_HEIGHT);
+            // body's origin that holds it.
             for &h in &self.props {
                 let c = self.bodies[h].translation();
                 // How far inside the box the centre is (< 0 outside it); NaN counts as near.

@@ -135,12 +135,14 @@ fn fine_cells() -> usize {
 pub fn ground(kind: SceneKind, n: usize) -> Terrain {
     let cells = grid(n).0 - 1;
     let mesh = |h: &Heightfield| Mesh::from_heightfield(h).expect("benchmark mesh is valid");
+    // The hills on the 1 M-triangle scenes' cells (at least as fine as the heightfield's).
+    let fine = || hills(n, cells.max(fine_cells()));
     match kind {
         SceneKind::Flat => Terrain::Plane(Plane::flat()),
         SceneKind::Heightfield => Terrain::Heightfield(hills(n, cells)),
         SceneKind::Mesh => Terrain::Mesh(mesh(&hills(n, cells))),
-        SceneKind::Mesh1M => Terrain::Mesh(mesh(&hills(n, cells.max(fine_cells())))),
-        SceneKind::Heightfield1M => Terrain::Heightfield(hills(n, cells.max(fine_cells()))),
+        SceneKind::Mesh1M => Terrain::Mesh(mesh(&fine())),
+        SceneKind::Heightfield1M => Terrain::Heightfield(fine()),
     }
 }
 

@@ -3,8 +3,8 @@
 //! the plain arrays that `Ground.mesh` of the `wallwheel` entry takes).
 
 use crate::{
-    bytes_arg, check_keys, get, hex, named, number, object, out_of_range, set, shown, string,
-    string_arg, surface_from,
+    bytes_arg, check_keys, get, hex, named, number, object, out_of_range, set, string, string_arg,
+    surface_from,
 };
 use js_sys::{Array, Float64Array, Object, Reflect, Uint32Array, Uint8Array};
 use std::collections::BTreeMap;
@@ -13,7 +13,6 @@ use wallwheel::ground::load::{MeshFormat, MeshOptions};
 use wallwheel::scenario::{csv_header, Sample, Scenario, ScenarioError};
 use wallwheel::{MeshError, SurfaceKind};
 use wasm_bindgen::prelude::*;
-use wasm_bindgen::JsCast;
 
 // ---------------------------------------------------------------------------------------------
 // Mesh files
@@ -167,13 +166,8 @@ pub fn run_scenario(
             for k in Object::keys(&f).iter() {
                 let name = k.as_string().unwrap_or_default();
                 let v = Reflect::get(&f, &k).unwrap_or(JsValue::UNDEFINED);
-                let bytes = v.dyn_ref::<Uint8Array>().ok_or_else(|| {
-                    named(
-                        &format!("options.files.{name}"),
-                        format!("must be a Uint8Array, got {}", shown(&v)),
-                    )
-                })?;
-                files.insert(PathBuf::from(name), bytes.to_vec());
+                let bytes = bytes_arg(&v, &format!("options.files.{name}"))?;
+                files.insert(PathBuf::from(name), bytes);
             }
         }
     }

@@ -27,6 +27,7 @@ pub mod game;
 use js_sys::{Array, Object, Reflect};
 use wallwheel::{Surface, SurfaceKind};
 use wasm_bindgen::prelude::*;
+use wasm_bindgen::JsCast;
 
 // ---------------------------------------------------------------------------------------------
 // Errors
@@ -79,7 +80,6 @@ pub(crate) fn string_arg(v: &JsValue, field: &str) -> Result<String, JsValue> {
 
 /// A Uint8Array argument's bytes, or an error naming `field`.
 pub(crate) fn bytes_arg(v: &JsValue, field: &str) -> Result<Vec<u8>, JsValue> {
-    use wasm_bindgen::JsCast;
     v.dyn_ref::<js_sys::Uint8Array>()
         .map(|a| a.to_vec())
         .ok_or_else(|| named(field, format!("must be a Uint8Array, got {}", shown(v))))
@@ -138,12 +138,7 @@ pub(crate) fn string(obj: &Object, key: &str, field: &str) -> Result<Option<Stri
     if v.is_undefined() {
         return Ok(None);
     }
-    v.as_string().map(Some).ok_or_else(|| {
-        named(
-            &format!("{field}.{key}"),
-            format!("must be a string, got {}", shown(&v)),
-        )
-    })
+    string_arg(&v, &format!("{field}.{key}")).map(Some)
 }
 
 /// A whole number in `[lo, hi]`.

@@ -93,8 +93,8 @@ fn wheels_honour_collision_groups() {
 
 /// The wheels never see their own chassis: a second, massless collider on the chassis body
 /// that reaches 1.5 m below it, through every wheel's cast (in no solver group, so Rapier
-/// applies no contact of its), leaves the car riding where it rides without it. Seen by the wheels,
-/// it would be ground at their mounts.
+/// applies no contact of its), leaves the car riding where it rides without it. Seen by the
+/// wheels, it would be ground at their mounts.
 #[test]
 fn the_wheels_never_see_their_own_chassis() {
     let ride = |skirt: bool| {

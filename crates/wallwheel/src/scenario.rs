@@ -1735,10 +1735,10 @@ handbrake = false
 
     /// A mesh terrain's keys, each seen in what the car stands on. The OBJ (given from memory,
     /// as a browser gives it) is two 20 m squares at file height 1: the left one of material
-    /// `Deck`, the right one of `Rest` (a name of no surface). `scale = 2` puts them 2 m up; `[terrain.surfaces]` makes
-    /// the deck ice; `surface` and `friction` make every unnamed triangle gravel of μ 0.3. Bad
-    /// values are errors naming their field, and for a terrain other than a mesh the start's y
-    /// changes nothing.
+    /// `Deck`, the right one of `Rest` (a name of no surface). `scale = 2` puts them 2 m up;
+    /// `[terrain.surfaces]` makes the deck ice; `surface` and `friction` make every triangle
+    /// whose names match nothing gravel of μ 0.3. Bad values are errors naming their field, and
+    /// for a terrain other than a mesh the start's y changes nothing.
     #[test]
     fn mesh_keys_scale_name_and_default_the_surfaces() {
         use crate::ground::{Cast, Ground};

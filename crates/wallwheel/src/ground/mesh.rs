@@ -675,8 +675,6 @@ mod tests {
         assert!(m.sample(30.0, 0.0).is_none());
     }
 
-    /// The slab test's branch-free form for rays with no zero component gives the entry of the
-    /// general form to the bit, on boxes the ray enters, misses, starts in, or enters late.
     /// A mesh's vertices, triangles, surface indices and surfaces build the same mesh again
     /// (what the JS package's `meshFile` hands to `Ground.mesh`): degenerate triangles were
     /// dropped once, the surfaces stay with their triangles, and every cast answers the same.
@@ -716,6 +714,8 @@ mod tests {
         }
     }
 
+    /// The slab test's branch-free form for rays with no zero component gives the entry of the
+    /// general form to the bit, on boxes the ray enters, misses, starts in, or enters late.
     #[test]
     fn the_plain_slab_test_is_the_general_one() {
         let mut seed = 11;

@@ -750,7 +750,7 @@ impl Heightfield {
         i: usize,
         j: usize,
         swept: (f64, f64, f64, f64),
-        best: &mut Option<(cast::TriHit, usize)>,
+        best: &mut Nearest,
     ) {
         let [v00, v10, v01, v11] = self.cell_corners(i, j);
         let key = j * (self.nx - 1) + i;
@@ -764,10 +764,10 @@ impl Heightfield {
         let (tx0, tx1) = (local(x0, v00.x).max(0.0), local(x1, v00.x).min(1.0));
         let (tz0, tz1) = (local(z0, v00.z).max(0.0), local(z1, v00.z).min(1.0));
         let mut test = |a: Vec3, b: Vec3, d: Vec3| {
-            let limit = best.map_or(f64::INFINITY, |(h, _)| h.t);
+            let limit = best.hit.map_or(f64::INFINITY, |(h, _)| h.t);
             if let Some(h) = cast::triangle(c, a, b, d, limit) {
-                if best.is_none_or(|(b, _)| h.t < b.t) {
-                    *best = Some((h, key));
+                if best.hit.is_none_or(|(b, _)| h.t < b.t) {
+                    best.improve(c, h, key);
                 }
             }
         };
@@ -801,6 +801,31 @@ impl Heightfield {
         let h = self.cell_heights(i, j);
         (h[0] >= y_lo || h[1] >= y_lo || h[2] >= y_lo || h[3] >= y_lo)
             && (h[0] <= y_hi || h[1] <= y_hi || h[2] <= y_hi || h[3] <= y_hi)
+    }
+
+    /// Whether all of cell `(i, j)` lies under the sphere of a downward cast (`dir.y < 0`) as
+    /// it sweeps to `best`'s hit, by more than [`CELL_SLACK`]: then nothing in the cell is met
+    /// before that hit, and the exact test (rounding included) would find nothing nearer. Until
+    /// then the centre stays within `best.drift` (m) across of its place at the hit,
+    /// `best.centre`, and no lower; a sphere of radius r + [`CELL_SLACK`] there reaches down to
+    /// `centre.y − √((r + CELL_SLACK)² − ρ²)` at ρ across from its centre, so the cell lies under
+    /// every sphere of the sweep where its highest vertex is below that with ρ the cell's
+    /// distance across from the centre's path.
+    #[inline]
+    fn under_sweep(&self, c: &Cast, i: usize, j: usize, best: &Nearest) -> bool {
+        if best.hit.is_none() || c.dir.y >= 0.0 || c.dir.y.is_nan() {
+            return false;
+        }
+        let x0 = self.origin_x + i as f64 * self.cell;
+        let z0 = self.origin_z + j as f64 * self.cell;
+        let (px, pz) = (best.centre.x, best.centre.z);
+        let dx = (x0 - px).max(px - (x0 + self.cell)).max(0.0);
+        let dz = (z0 - pz).max(pz - (z0 + self.cell)).max(0.0);
+        let across = (f64::sqrt(dx * dx + dz * dz) - best.drift).max(0.0);
+        let reach = c.radius + CELL_SLACK;
+        let bottom = best.centre.y - f64::sqrt((reach * reach - across * across).max(0.0));
+        let h = self.cell_heights(i, j);
+        h[0].max(h[1]).max(h[2].max(h[3])) < bottom - CELL_SLACK
     }
 
     /// Lowest and highest vertex of cell `(i, j)` (m).
@@ -919,7 +944,7 @@ impl Heightfield {
             let (ya, yb) = (o.y + d.y * t, o.y + d.y * exit);
             let (lo, hi) = self.cell_range(i, j);
             if !(ya.min(yb) > hi || ya.max(yb) < lo) {
-                let mut best = None;
+                let mut best = Nearest::NONE;
                 // The ray's stretch over this cell bounds which of its triangles it can meet.
                 let (pa, pb) = (o + d * t, o + d * exit);
                 let stretch = (
@@ -929,8 +954,8 @@ impl Heightfield {
                     pa.z.max(pb.z),
                 );
                 self.cast_cell(c, i, j, stretch, &mut best);
-                if best.is_some() {
-                    return best;
+                if best.hit.is_some() {
+                    return best.hit;
                 }
             }
             if exit >= t1 {
@@ -972,6 +997,45 @@ impl Heightfield {
 /// How far (m) a ray's bounds over a cell reach past the cell, so that rounding never loses a
 /// hit on its edge.
 const CELL_SLACK: f64 = 1e-6;
+
+/// A heightfield cast's nearest contact so far (its triangle's cell index `j·(nx−1) + i`), and
+/// the band of heights `[lo, hi]` (m) the sphere sweeps before reaching it: every point of the
+/// sphere at travel t ≤ the hit's lies within its radius of the centre's height there, between
+/// the start's and the hit's, and the band reaches [`CELL_SLACK`] past that. A cell whose
+/// corners all lie below `lo` or all above `hi` holds no point the sphere could touch before
+/// the hit, nor one that the exact test (rounding included) would find first, and is not
+/// tested. (−∞, ∞) until the first hit. A sphere cast's cells only (a ray's are bounded by its
+/// own heights over each cell).
+struct Nearest {
+    hit: Option<(cast::TriHit, usize)>,
+    lo: f64,
+    hi: f64,
+    /// The sphere's centre at the hit (m), and how far across (in x, z) it moves on the way
+    /// there (m): [`Heightfield::under_sweep`]'s bound.
+    centre: Vec3,
+    drift: f64,
+}
+
+impl Nearest {
+    const NONE: Nearest = Nearest {
+        hit: None,
+        lo: f64::NEG_INFINITY,
+        hi: f64::INFINITY,
+        centre: Vec3::ZERO,
+        drift: 0.0,
+    };
+
+    /// `h` (of the triangle in cell `key`) is the new nearest contact of `c`.
+    #[inline]
+    fn improve(&mut self, c: &Cast, h: cast::TriHit, key: usize) {
+        self.centre = c.origin + c.dir * h.t;
+        let y = self.centre.y;
+        self.lo = c.origin.y.min(y) - c.radius - CELL_SLACK;
+        self.hi = c.origin.y.max(y) + c.radius + CELL_SLACK;
+        self.drift = f64::sqrt(c.dir.x * c.dir.x + c.dir.z * c.dir.z) * h.t;
+        self.hit = Some((h, key));
+    }
+}
 
 /// A ray whose (x, z) path crosses more than this many cells walks them instead of scanning
 /// the rectangle around it.
@@ -1070,7 +1134,7 @@ impl Ground for Heightfield {
             self.cast_ray_walk(c)
         } else {
             let (y_lo, y_hi) = (c.origin.y.min(end.y) - r, c.origin.y.max(end.y) + r);
-            let mut best = None;
+            let mut best = Nearest::NONE;
             // The cell under the start first: its hit bounds the others' early.
             let first = (
                 (cell_of(c.origin.x, self.origin_x, mx) as usize)
@@ -1080,14 +1144,17 @@ impl Ground for Heightfield {
                     .max(j0)
                     .min(j1),
             );
-            let visit = |i: usize, j: usize, best: &mut Option<(cast::TriHit, usize)>| {
-                // A ray's heights over this cell alone; a sphere's whole sweep.
-                let (y_lo, y_hi) = if r == 0.0 {
-                    self.ray_over_cell(c, i, j)
+            let visit = |i: usize, j: usize, best: &mut Nearest| {
+                // A ray's heights over this cell alone; a sphere's whole sweep, within the band
+                // of heights it passes through before the best hit so far, and not under it.
+                let reached = if r == 0.0 {
+                    let (y_lo, y_hi) = self.ray_over_cell(c, i, j);
+                    self.cell_overlaps(i, j, y_lo, y_hi)
                 } else {
-                    (y_lo, y_hi)
+                    self.cell_overlaps(i, j, y_lo.max(best.lo), y_hi.min(best.hi))
+                        && !self.under_sweep(c, i, j, best)
                 };
-                if self.cell_overlaps(i, j, y_lo, y_hi) {
+                if reached {
                     self.cast_cell(c, i, j, (ax, bx, az, bz), best);
                 }
             };
@@ -1099,7 +1166,7 @@ impl Ground for Heightfield {
                     }
                 }
             }
-            best
+            best.hit
         };
         let (h, key) = best?;
         let (i, j) = (key % (self.nx - 1), key / (self.nx - 1));
@@ -1457,6 +1524,141 @@ mod tests {
                 other => panic!("{other:?} for {c:?}"),
             }
         }
+    }
+
+    /// A heightfield's sphere cast as it was before the band of heights and the sweep's
+    /// underside culled cells (and before the triangle test skipped edges out of reach), for
+    /// spheres (radius > 0): every cell under the swept box whose height range meets the
+    /// sweep's, the cell under the start first, each cell's triangles that the box reaches, the
+    /// first of equally near hits kept. The reference of the bit-identity test below.
+    fn sphere_cast_before(h: &Heightfield, c: &Cast) -> Option<Hit> {
+        assert!(c.radius > 0.0);
+        let end = c.origin + c.dir * c.max;
+        let r = c.radius;
+        let (mx, mz) = ((h.nx - 1) as f64, (h.nz - 1) as f64);
+        let cell_of =
+            |p: f64, origin: f64, m: f64| crate::math::clamp((p - origin) / h.cell, 0.0, m);
+        let (ax, bx) = (c.origin.x.min(end.x) - r, c.origin.x.max(end.x) + r);
+        let (az, bz) = (c.origin.z.min(end.z) - r, c.origin.z.max(end.z) + r);
+        let (fx0, fx1) = ((ax - h.origin_x) / h.cell, (bx - h.origin_x) / h.cell);
+        let (fz0, fz1) = ((az - h.origin_z) / h.cell, (bz - h.origin_z) / h.cell);
+        if !(fx1 >= 0.0 && fx0 <= mx && fz1 >= 0.0 && fz0 <= mz) {
+            return None;
+        }
+        let i0 = (cell_of(ax, h.origin_x, mx) as usize).min(h.nx - 2);
+        let i1 = (cell_of(bx, h.origin_x, mx) as usize).min(h.nx - 2);
+        let j0 = (cell_of(az, h.origin_z, mz) as usize).min(h.nz - 2);
+        let j1 = (cell_of(bz, h.origin_z, mz) as usize).min(h.nz - 2);
+        let (y_lo, y_hi) = (c.origin.y.min(end.y) - r, c.origin.y.max(end.y) + r);
+        let mut best: Option<(cast::TriHit, usize)> = None;
+        let first = (
+            (cell_of(c.origin.x, h.origin_x, mx) as usize)
+                .max(i0)
+                .min(i1),
+            (cell_of(c.origin.z, h.origin_z, mz) as usize)
+                .max(j0)
+                .min(j1),
+        );
+        let mut visit = |i: usize, j: usize| {
+            if !h.cell_overlaps(i, j, y_lo, y_hi) {
+                return;
+            }
+            let [v00, v10, v01, v11] = h.cell_corners(i, j);
+            let key = j * (h.nx - 1) + i;
+            let local = |p: f64, origin: f64| (p - origin) / h.cell;
+            let (tx0, tx1) = (local(ax, v00.x).max(0.0), local(bx, v00.x).min(1.0));
+            let (tz0, tz1) = (local(az, v00.z).max(0.0), local(bz, v00.z).min(1.0));
+            let halves = [
+                (tx1 - tz0 >= -1e-9, (v00, v10, v11)),
+                (tz1 - tx0 >= -1e-9, (v00, v11, v01)),
+            ];
+            for (reached, (a, b, d)) in halves {
+                if !reached {
+                    continue;
+                }
+                let limit = best.map_or(f64::INFINITY, |(h, _)| h.t);
+                if let (Some(t), _) = cast::tests::triangle_before(c, a, b, d, limit) {
+                    if best.is_none_or(|(b, _)| t.t < b.t) {
+                        best = Some((t, key));
+                    }
+                }
+            }
+        };
+        visit(first.0, first.1);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                if (i, j) != first {
+                    visit(i, j);
+                }
+            }
+        }
+        let (t, key) = best?;
+        let (i, j) = (key % (h.nx - 1), key / (h.nx - 1));
+        Some(Hit::fixed(t.t, t.point, t.normal, h.cell_surface(i, j)?))
+    }
+
+    /// The cells and triangles that a sphere cast no longer tests change no answer: 200,000
+    /// random sphere casts (wheel-like ones near straight down with radius 0.33 m, and others
+    /// in any direction, radius to 0.6 m) over rough and flat heightfields of cells of 0.5 and
+    /// 1 m (one with its origin 2 km away) hit bit for bit what they hit before, the same
+    /// triangle on a tie (the cells' surfaces vary, so a tie taken from another cell shows).
+    #[test]
+    fn sphere_casts_hit_what_they_hit_before() {
+        let rough = |cell: f64, amp: f64, origin: (f64, f64)| {
+            Heightfield::from_fn(
+                41,
+                33,
+                cell,
+                origin,
+                |x, z| amp * libm::sin(1.7 * x) * libm::cos(2.3 * z) + 0.05 * x,
+                |x, z| {
+                    let kind = SurfaceKind::ALL[((x * 3.0 + z * 7.0).abs() as usize) % 6];
+                    kind.surface()
+                },
+            )
+            .unwrap()
+        };
+        let grounds = [
+            rough(0.5, 0.3, (-3.0, -2.0)),
+            rough(1.0, 0.05, (-3.0, -2.0)),
+            rough(1.0, 0.0, (-3.0, -2.0)),
+            rough(0.5, 0.0, (2000.0, -1500.0)),
+        ];
+        let mut seed = 5;
+        let (mut hits, mut casts) = (0, 0);
+        for (g, h) in grounds.iter().enumerate() {
+            let (x0, z0, x1, z1) = h.bounds();
+            for k in 0..50_000 {
+                let s = &mut seed;
+                let (x, z) = (x0 + (x1 - x0) * lcg(s), z0 + (z1 - z0) * lcg(s));
+                let y = h.sample(x, z).unwrap().height + 1.2 * lcg(s) - 0.1;
+                let (dir, r) = if k % 2 == 0 {
+                    let tilt = 0.5 * lcg(s);
+                    let d = Vec3::new(tilt * (lcg(s) - 0.5), -1.0, tilt * (lcg(s) - 0.5));
+                    (d.normalize_or_zero(), 0.33)
+                } else {
+                    let d = Vec3::new(lcg(s) - 0.5, lcg(s) - 0.5, lcg(s) - 0.5);
+                    (d.normalize_or_zero(), 0.01 + 0.6 * lcg(s))
+                };
+                let facing = if lcg(s) < 0.5 { 0.2 } else { -1.0 };
+                let c = Cast::sphere(Vec3::new(x, y, z), dir, 1.5 * lcg(s), r).facing(facing);
+                let (now, before) = (h.cast(&c), sphere_cast_before(h, &c));
+                let key = |h: Option<Hit>| {
+                    h.map(|h| {
+                        let v = [h.point_ws, h.normal_ws];
+                        (
+                            h.distance.to_bits(),
+                            v.map(|v| v.to_array().map(f64::to_bits)),
+                            h.surface,
+                        )
+                    })
+                };
+                assert_eq!(key(now), key(before), "ground {g}: {c:?}");
+                hits += now.is_some() as usize;
+                casts += 1;
+            }
+        }
+        assert!(hits > casts / 3, "{hits} hits of {casts}");
     }
 
     /// The plane's cast is the sphere one radius off the plane, on any slope; a cast that

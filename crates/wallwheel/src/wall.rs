@@ -82,18 +82,31 @@ pub struct LateralInput {
 }
 
 impl LateralTyre {
+    /// The share `f` ∈ [0, 1] of the lateral velocity that a soft wall (the default mode's
+    /// wall, the compliant wall) removes this iteration: its impulse is
+    /// `λ − f m_eff v − (1 − f) λ`, at rest `v + γ λ = 0` with `γ = (1 − f)/(f m_eff)`.
+    /// `None` for the laws that are not soft constraints (paper, Magic Formula).
+    #[inline]
+    pub fn fraction(&self, w: &LateralInput) -> Option<f64> {
+        match *self {
+            LateralTyre::SoftWall { fraction } => Some(fraction),
+            LateralTyre::Compliant { c_alpha } => {
+                // f = Δt/(τ + Δt) = c_α F_z Δt / (m_eff |v_x| + c_α F_z Δt).
+                let stiff = c_alpha * w.load * w.dt;
+                let room = w.mass * libm::fabs(w.v_long) + stiff;
+                Some(if room > 0.0 { stiff / room } else { 0.0 })
+            }
+            LateralTyre::Paper { .. } | LateralTyre::MagicFormula { .. } => None,
+        }
+    }
+
     /// The new accumulated lateral impulse (N·s), before the friction limit.
     #[inline]
     pub fn impulse(&self, w: &LateralInput) -> f64 {
         match *self {
             LateralTyre::Paper { mu } => paper_impulse(mu, w.v_lat, w.inv_mass),
-            LateralTyre::SoftWall { fraction } => soft(fraction, w),
-            LateralTyre::Compliant { c_alpha } => {
-                // f = Δt/(τ + Δt) = c_α F_z Δt / (m_eff |v_x| + c_α F_z Δt).
-                let stiff = c_alpha * w.load * w.dt;
-                let room = w.mass * libm::fabs(w.v_long) + stiff;
-                let fraction = if room > 0.0 { stiff / room } else { 0.0 };
-                soft(fraction, w)
+            LateralTyre::SoftWall { .. } | LateralTyre::Compliant { .. } => {
+                soft(self.fraction(w).unwrap_or(0.0), w)
             }
             LateralTyre::MagicFormula {
                 c,

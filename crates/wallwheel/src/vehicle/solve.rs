@@ -207,8 +207,10 @@ fn solve_long(
 /// Default and Pacejka: warm start, then sequential impulses with accumulated clamping. Per
 /// iteration: chassis corners; each wheel's ground row; the anti-roll bars; the longitudinal
 /// block (tyres, brakes, clutch, differentials, solved together exactly); each wheel's lateral
-/// tyre within what the friction circle |J| ≤ μ_s N leaves. Once a tyre slides, its friction
-/// is shared between the two directions as its sliding velocity is (Coulomb).
+/// tyre within what the friction circle |J| ≤ μ_s N leaves, an axle's two soft walls solved
+/// together exactly ([`lateral_pair`]; the Magic Formula's rows one after the other). Once a
+/// tyre slides, its friction is shared between the two directions as its sliding velocity is
+/// (Coulomb).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn iterated(
     s: &VehicleSettings,
@@ -238,6 +240,12 @@ pub(crate) fn iterated(
             }
         }
     }
+    // Each axle's two lateral rows act on the body through nearly the same Jacobian; their
+    // coupling A₁₂ = n₁·n₂/m + (r₁×n₁)·I⁻¹(r₂×n₂) (1/kg) is fixed for the step.
+    let pairs = [0, 2].map(|a| match (&wheels[a], &wheels[a + 1]) {
+        (Some(l), Some(r)) => Some(l.lat.n.dot(r.lat.n) / body.mass + l.lat.rn.dot(r.lat.angular)),
+        _ => None,
+    });
     for it in 0..s.solver.solver_iterations {
         // Left before right on even iterations, right before left on odd ones, so that the
         // sequential solve of a symmetric car stays symmetric.
@@ -256,35 +264,50 @@ pub(crate) fn iterated(
         }
         most = most.max(solve_anti_roll(bars, wheels, body));
         most = most.max(solve_long(s, lb, wheels, body, spin));
-        for &i in &order {
-            let Some(w) = &mut wheels[i] else { continue };
-            let limit = friction_limit(s, w);
-            let long = w.acc.longitudinal;
-            let mut lat = lateral.impulse(&LateralInput {
-                accumulated: w.acc.lateral,
-                v_lat: w.lat.velocity(body),
-                v_long: w.v_long,
-                mass: w.lat.mass,
-                inv_mass: w.lat.inv_mass,
-                load: w.load_impulse() / dt,
-                friction: w.friction,
-                dt,
-            });
-            let room = limit * limit - long * long;
-            let lat_limit = if room > 0.0 { f64::sqrt(room) } else { 0.0 };
-            lat = clamp(lat, -lat_limit, lat_limit);
-            w.lat.apply(body, lat - w.acc.lateral);
-            most = most.max(libm::fabs(lat - w.acc.lateral));
-            w.acc.lateral = lat;
-            // Coulomb: a sliding tyre's force opposes its sliding velocity.
-            w.long_share = 1.0;
-            if limit.is_finite() && long * long + lat * lat >= SLIDING_SHARE * limit * limit {
-                let sx = w.long.velocity(body) - r * spin[1 + i];
-                let sy = w.lat.velocity(body);
-                let slide = f64::sqrt(sx * sx + sy * sy);
-                if slide > 1e-9 {
-                    w.long_share = libm::fabs(sx) / slide;
+        for (axle, coupling) in pairs.iter().enumerate() {
+            let ids = [order[2 * axle], order[2 * axle + 1]];
+            let pair = coupling.and_then(|a12| {
+                let (mut g, mut c, mut acc, mut bound) = ([0.0; 2], [0.0; 2], [0.0; 2], [0.0; 2]);
+                for k in 0..2 {
+                    let w = wheels[2 * axle + k].as_ref()?;
+                    let f = lateral.fraction(&lateral_input(w, body, dt))?;
+                    let m = w.lat.mass;
+                    let v = w.lat.velocity(body);
+                    acc[k] = w.acc.lateral;
+                    g[k] = -f * m * v - (1.0 - f) * acc[k];
+                    c[k] = f * m * a12;
+                    bound[k] = lateral_limit(s, w);
                 }
+                lateral_pair(g, c, acc, bound)
+            });
+            if let Some(x) = pair {
+                for k in 0..2 {
+                    let w = wheels[2 * axle + k]
+                        .as_mut()
+                        .expect("a pair's wheels touch");
+                    w.lat.apply(body, x[k] - w.acc.lateral);
+                    most = most.max(libm::fabs(x[k] - w.acc.lateral));
+                    w.acc.lateral = x[k];
+                }
+                for k in 0..2 {
+                    let w = wheels[2 * axle + k]
+                        .as_mut()
+                        .expect("a pair's wheels touch");
+                    coulomb_share(s, w, body, spin[1 + 2 * axle + k]);
+                }
+                continue;
+            }
+            for &i in &ids {
+                let Some(w) = &mut wheels[i] else { continue };
+                let lat = clamp(
+                    lateral.impulse(&lateral_input(w, body, dt)),
+                    -lateral_limit(s, w),
+                    lateral_limit(s, w),
+                );
+                w.lat.apply(body, lat - w.acc.lateral);
+                most = most.max(libm::fabs(lat - w.acc.lateral));
+                w.acc.lateral = lat;
+                coulomb_share(s, w, body, spin[1 + i]);
             }
         }
         // Converged: no row's impulse moved by more than CONVERGED of the car's weight over
@@ -297,6 +320,98 @@ pub(crate) fn iterated(
         st.impulse = w.map_or(Impulse::default(), |w| w.acc);
     }
 }
+
+/// What wheel `w`'s lateral law reads this iteration.
+fn lateral_input(w: &WheelRows, body: &RigidBody, dt: f64) -> LateralInput {
+    LateralInput {
+        accumulated: w.acc.lateral,
+        v_lat: w.lat.velocity(body),
+        v_long: w.v_long,
+        mass: w.lat.mass,
+        inv_mass: w.lat.inv_mass,
+        load: w.load_impulse() / dt,
+        friction: w.friction,
+        dt,
+    }
+}
+
+/// The most lateral impulse (N·s) that the friction circle |J| ≤ μ_s N leaves wheel `w` beside
+/// its longitudinal impulse this iteration.
+fn lateral_limit(s: &VehicleSettings, w: &WheelRows) -> f64 {
+    let limit = friction_limit(s, w);
+    let long = w.acc.longitudinal;
+    let room = limit * limit - long * long;
+    if room > 0.0 {
+        f64::sqrt(room)
+    } else {
+        0.0
+    }
+}
+
+/// Coulomb: once wheel `w` slides (its impulse at the friction circle), its force opposes its
+/// sliding velocity, so the share of the limit its longitudinal row may use is the share of
+/// the sliding speed along the rolling direction. `spin`: the wheel's angular velocity (rad/s).
+fn coulomb_share(s: &VehicleSettings, w: &mut WheelRows, body: &RigidBody, spin: f64) {
+    let limit = friction_limit(s, w);
+    let (long, lat) = (w.acc.longitudinal, w.acc.lateral);
+    w.long_share = 1.0;
+    if limit.is_finite() && long * long + lat * lat >= SLIDING_SHARE * limit * limit {
+        let sx = w.long.velocity(body) - s.body.wheel_radius * spin;
+        let sy = w.lat.velocity(body);
+        let slide = f64::sqrt(sx * sx + sy * sy);
+        if slide > 1e-9 {
+            w.long_share = libm::fabs(sx) / slide;
+        }
+    }
+}
+
+/// One axle's two soft lateral walls solved together, exactly. Side by side, the two rows move
+/// the body almost alike (the same lateral direction, the same yaw arm), so solved one after
+/// the other they converge by only a factor `c₁c₂` per iteration, near 1 for stiff walls.
+/// Each row alone would change its impulse by `g_k`; together the changes Δ solve
+/// `Δ₁ + c₁ Δ₂ = g₁`, `c₂ Δ₁ + Δ₂ = g₂` (`c_k = f_k m_k A₁₂`; the rows' equations scaled by
+/// `f_k m_k` > 0 of the symmetric positive definite `A + Γ`) with the new impulses
+/// `acc + Δ` in `[−bound, bound]`: a two-row box LCP, solved by trying the free solution, then
+/// each row held at either bound with the other at its best (and clamped), keeping the first that
+/// satisfies the complementarity conditions. `None` where the pair is nearly one constraint
+/// twice (`1 − c₁c₂` ≤ 1e-6: rigid walls on an axle whose rows coincide), for the rows to be
+/// solved one after the other.
+fn lateral_pair(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> Option<[f64; 2]> {
+    let det = 1.0 - c[0] * c[1];
+    if det.is_nan() || det <= PAIR_MIN_DET {
+        return None;
+    }
+    let d = [(g[0] - c[0] * g[1]) / det, (g[1] - c[1] * g[0]) / det];
+    let x = [acc[0] + d[0], acc[1] + d[1]];
+    if libm::fabs(x[0]) <= bound[0] && libm::fabs(x[1]) <= bound[1] {
+        return Some(x);
+    }
+    for i in 0..2 {
+        let j = 1 - i;
+        if !bound[i].is_finite() {
+            continue;
+        }
+        for side in [1.0, -1.0] {
+            let xi = side * bound[i];
+            let di = xi - acc[i];
+            let free = acc[j] + g[j] - c[j] * di;
+            let xj = clamp(free, -bound[j], bound[j]);
+            // Complementarity: the held row's residual is ≤ 0 at its upper bound and ≥ 0 at
+            // its lower one (the other row's holds by its clamp: its residual is xj − free).
+            if side * (di + c[i] * (xj - acc[j]) - g[i]) > 0.0 {
+                continue;
+            }
+            let mut out = [0.0; 2];
+            out[i] = xi;
+            out[j] = xj;
+            return Some(out);
+        }
+    }
+    None
+}
+
+/// Below this `1 − c₁c₂` an axle's lateral rows are solved one after the other.
+const PAIR_MIN_DET: f64 = 1e-6;
 
 /// Each wheel's mean drive torque (from the clutch and the differential locks) and brake
 /// torque over the substep (N·m), and which assists held a wheel: the anti-lock brakes when a
@@ -424,5 +539,73 @@ pub(crate) fn paper(
             normal: w.map_or(0.0, |w| w.acc.normal),
             ..Impulse::default()
         };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The same two-row box LCP solved by projected Gauss–Seidel, one row after the other, for
+    /// as many sweeps as it takes: it converges by `c₁c₂` a sweep to the unique solution.
+    fn gauss_seidel(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> [f64; 2] {
+        let mut x = acc;
+        for _ in 0..5_000 {
+            for i in 0..2 {
+                let j = 1 - i;
+                x[i] = clamp(acc[i] + g[i] - c[i] * (x[j] - acc[j]), -bound[i], bound[i]);
+            }
+        }
+        x
+    }
+
+    /// An axle's pair, solved in closed form, lands where row-by-row iteration ends after
+    /// thousands of sweeps: free, one row at its friction limit, both at theirs, a wheel
+    /// without load (bound 0) and one without a friction limit (bound ∞), for 2,000 random
+    /// pairs with `c₁c₂` up to 0.99 (two stiff walls side by side).
+    #[test]
+    fn lateral_pair_is_the_box_lcp_that_row_by_row_iteration_converges_to() {
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = |lo: f64, hi: f64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            lo + (hi - lo) * (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut held = 0;
+        for case in 0..2_000 {
+            let sign = if case % 2 == 0 { 1.0 } else { -1.0 };
+            let c1 = uniform(0.0, 0.995);
+            let c = [sign * c1, sign * uniform(0.0, 0.99 / c1.max(0.99))];
+            let g = [uniform(-2.0, 2.0), uniform(-2.0, 2.0)];
+            let acc = [uniform(-1.0, 1.0), uniform(-1.0, 1.0)];
+            let bound = [0, 1].map(|k| match (case + k) % 7 {
+                0 => 0.0,
+                1 => f64::INFINITY,
+                _ => uniform(0.0, 1.5),
+            });
+            let x = lateral_pair(g, c, acc, bound).expect("well-posed pair");
+            let reference = gauss_seidel(g, c, acc, bound);
+            for k in 0..2 {
+                assert!(
+                    libm::fabs(x[k] - reference[k]) < 1e-9,
+                    "case {case}: {x:?} against {reference:?} (g {g:?}, c {c:?}, acc {acc:?}, bound {bound:?})"
+                );
+                assert!(libm::fabs(x[k]) <= bound[k]);
+                if libm::fabs(x[k]) == bound[k] {
+                    held += 1;
+                }
+            }
+        }
+        // The cases reach the bounds often enough to test the held-row branches.
+        assert!(held > 1_000, "{held} rows at a bound");
+    }
+
+    /// Two rows that coincide with rigid walls (`c₁c₂` = 1) have no unique split: the pair
+    /// declines and the rows are solved one after the other.
+    #[test]
+    fn coinciding_stiff_walls_are_left_to_the_row_by_row_solve() {
+        assert!(lateral_pair([1.0, 1.0], [1.0, 1.0], [0.0; 2], [10.0; 2]).is_none());
+        assert!(lateral_pair([1.0, 1.0], [0.999, 0.999], [0.0; 2], [10.0; 2]).is_some());
     }
 }

@@ -182,7 +182,7 @@ fn bad_impulses_are_named_errors() {
 #[test]
 fn bad_restored_states_are_named_errors() {
     type Spoil = fn(&mut wallwheel::VehicleState);
-    let cases: [(&str, Spoil); 12] = [
+    let cases: [(&str, Spoil); 14] = [
         ("body.velocity_ws", |s| s.body.velocity_ws.x = f64::NAN),
         ("body.velocity_ws", |s| s.body.velocity_ws.x = 1e200),
         ("body.position_ws", |s| s.body.position_ws.y = f64::INFINITY),
@@ -213,6 +213,8 @@ fn bad_restored_states_are_named_errors() {
             s.drivetrain.engine_speed = -5.0
         }),
         ("steer", |s| s.steer = 3.0),
+        ("block_bounds", |s| s.block_bounds[4] = 0.5),
+        ("block_bounds", |s| s.block_bounds[12] = f64::NAN),
     ];
     for (field, spoil) in cases {
         let mut v = parked();

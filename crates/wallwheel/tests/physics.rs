@@ -539,6 +539,47 @@ fn determinism_and_snapshot_restore_are_bit_exact() {
     assert!(wallwheel::VehicleState::from_bytes(&bytes[..bytes.len() - 1]).is_err());
 }
 
+/// The drivetrain block's bounds are state: hard braking with the anti-lock brakes holds rows
+/// at their bounds, a snapshot carries them, and the restored car steps bit for bit as the
+/// original. Restored with them all free (what a version-2 snapshot gives),
+/// the car solves the same exact problems from another start: the same run to rounding (1e-9 m
+/// after 0.5 s).
+#[test]
+fn block_bounds_travel_with_the_snapshot() {
+    let ground = Plane::flat();
+    let brake = Controls {
+        brake: 1.0,
+        ..Default::default()
+    };
+    let mut a = car(Model::Default, VehicleSettings::sport(), &ground, 0.0, 30.0);
+    drive(&mut a, &ground, throttle(1.0, 0.0), DT, 1.0);
+    for _ in 0..10 {
+        a.step(&ground, &brake, DT).unwrap();
+    }
+    let held = a.state().block_bounds.iter().filter(|b| **b != 0.0).count();
+    assert!(
+        held > 0,
+        "no row held at a bound: {:?}",
+        a.state().block_bounds
+    );
+    let bytes = a.snapshot().to_bytes();
+    let mut b = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
+    b.restore(&wallwheel::VehicleState::from_bytes(&bytes).unwrap())
+        .unwrap();
+    let mut free = a.snapshot();
+    free.block_bounds = [0.0; 13];
+    let mut c = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
+    c.restore(&free).unwrap();
+    for v in [&mut a, &mut b, &mut c] {
+        for _ in 0..60 {
+            v.step(&ground, &brake, DT).unwrap();
+        }
+    }
+    assert_eq!(a.snapshot(), b.snapshot());
+    let gap = (a.body().position_ws - c.body().position_ws).length();
+    assert!(gap < 1e-9, "{gap} m");
+}
+
 /// The default wall does not depend on the step size: the same steady turn (0.7 g, no friction
 /// limit, μ ≈ 0.45) at 60, 120 and 240 Hz ends on the same radius with the same rear-wheel
 /// sliding (telemetry slip angle, measured before the step's rotation), while paper mode's

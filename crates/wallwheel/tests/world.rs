@@ -533,3 +533,43 @@ fn a_car_riding_on_its_wheels_casts_no_chassis_corners() {
         assert!(counting.casts.get() > 4, "{name}: {}", counting.casts.get());
     }
 }
+
+/// The engine path keeps the same state as the library's own step: a sport car braking hard
+/// from 25 m/s through `step_wheels` (the engine's part played here: its gravity and the move)
+/// ends with rows of the drivetrain block held at their bounds in its state, and a car
+/// restored from its snapshot steps on exactly as it does.
+#[test]
+fn step_wheels_carries_the_block_bounds_in_the_state() {
+    let ground = Plane::flat();
+    let engine_step = |v: &mut Vehicle| {
+        v.step_wheels(&ground, &brake(), DT).unwrap();
+        let mut b = *v.body();
+        b.velocity_ws.y -= 9.81 * DT;
+        b.integrate_position(DT);
+        v.set_body(b).unwrap();
+    };
+    let mut a = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
+    a.place(
+        &ground,
+        Placement {
+            speed: 25.0,
+            ..Placement::at(0.0, 0.0)
+        },
+    )
+    .unwrap();
+    assert_eq!(a.state().block_bounds, [0.0; 13]);
+    for _ in 0..10 {
+        engine_step(&mut a);
+    }
+    let held = a.state().block_bounds.iter().filter(|b| **b != 0.0).count();
+    assert!(held > 0, "no row held: {:?}", a.state().block_bounds);
+    let mut b = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
+    b.restore(&wallwheel::VehicleState::from_bytes(&a.snapshot().to_bytes()).unwrap())
+        .unwrap();
+    for _ in 0..30 {
+        engine_step(&mut a);
+        engine_step(&mut b);
+    }
+    assert_eq!(a.snapshot(), b.snapshot());
+    assert!(a.body().velocity_ws.length() < 25.0 - 5.0, "braked");
+}

@@ -336,7 +336,16 @@ pub(crate) fn check_state(s: &VehicleSettings, st: &VehicleState) -> Result<(), 
         d.tcs_factor,
         (0.0..=1.0).contains(&d.tcs_factor),
         "in [0, 1]",
-    )
+    )?;
+    for &b in &st.block_bounds {
+        number(
+            "block_bounds",
+            b,
+            [-1.0, 0.0, 1.0].contains(&b),
+            "-1 (lower), 0 (free) or 1 (upper)",
+        )?;
+    }
+    Ok(())
 }
 
 /// An impulse `j_ws` (N·s) at `p_ws` (m) that the car can take: finite, and leaving the body

@@ -481,6 +481,7 @@ mod tests {
                 tcs_factor: 1.0,
                 ..Default::default()
             },
+            block_bounds: Default::default(),
         }
     }
 

@@ -39,6 +39,7 @@ use crate::body::RigidBody;
 use crate::ground::{surface_below, BodyId, Ground};
 use crate::math::{clamp, Mat3, Quat, Vec3};
 use crate::settings::{Contact, ControlError, Controls, Model, SettingsError, VehicleSettings};
+use crate::solver::BLOCK_ROWS;
 use crate::wall;
 
 /// Largest distance (m) a chassis point may travel in one substep; longer steps are split.
@@ -277,6 +278,7 @@ impl Vehicle {
                 time: 0.0,
                 wheels: [wheel; 4],
                 drivetrain,
+                block_bounds: [0.0; BLOCK_ROWS],
             },
             settings,
             model,
@@ -305,12 +307,14 @@ impl Vehicle {
         self.model
     }
 
-    /// Switch the wheel model; the state is kept, warm-start impulses are dropped.
+    /// Switch the wheel model; the state is kept, warm-start impulses and the block's bounds
+    /// are dropped.
     pub fn set_model(&mut self, model: Model) {
         self.model = model;
         for w in &mut self.state.wheels {
             w.impulse = Impulse::default();
         }
+        self.state.block_bounds = [0.0; BLOCK_ROWS];
     }
 
     pub fn state(&self) -> &VehicleState {
@@ -456,6 +460,7 @@ impl Vehicle {
             };
         }
         self.state.drivetrain = starting_drivetrain(s, speed);
+        self.state.block_bounds = [0.0; BLOCK_ROWS];
         self.telemetry = [WheelTelemetry::default(); 4];
         self.car = VehicleTelemetry::default();
         self.ground_impulses = [None; 4];
@@ -648,7 +653,16 @@ impl Vehicle {
             let mut bars = rows::anti_roll_rows(s, &st.body, &wheels, &lengths, dt);
             let torque = drivetrain::engine_torque(s, cmd, st.drivetrain.engine_speed);
             let (engine, limiter) = drivetrain::engine_push(s, cmd, st.drivetrain.engine_speed, dt);
-            let mut lb = rows::long_block(s, cmd, torque, limiter, &wheels, &st.body, dt);
+            let mut lb = rows::long_block(
+                s,
+                cmd,
+                torque,
+                limiter,
+                &wheels,
+                &st.body,
+                &st.block_bounds,
+                dt,
+            );
             let mut spin = [engine, spins[0], spins[1], spins[2], spins[3]];
             // Rolling resistance on the wheels without a brake row: a torque of c_rr N r (N last
             // step's load) against the wheel's turning, never reversing it.
@@ -674,6 +688,7 @@ impl Vehicle {
                 &mut corners,
                 dt,
             );
+            rows::store_bounds(&lb, &mut st.block_bounds);
             st.drivetrain.engine_speed = spin[rows::ENGINE].max(0.0);
             for (w, &omega) in st.wheels.iter_mut().zip(&spin[1..]) {
                 w.angular_velocity = omega;

@@ -15,7 +15,7 @@ use super::steering::Steer;
 use crate::body::RigidBody;
 use crate::math::Vec3;
 use crate::settings::{Contact, Model, VehicleSettings};
-use crate::solver::{Block, Row, Spring, BLOCK_ROWS};
+use crate::solver::{Block, Bound, Row, Spring, BLOCK_ROWS};
 
 /// Shaft speed (m/s) above which the damper force stops growing: the suspension force is capped
 /// at `k·L0 + c·DAMPER_BLOWOFF` (for the bmw320i 15.2 kN a wheel, 5× its static load).
@@ -259,11 +259,56 @@ pub(crate) enum LongKind {
     /// The clutch: `ω_e − ratio Σ wᵢ ωᵢ`, bounded by the clutch's torque.
     #[default]
     Clutch,
-    /// A locking or limited-slip differential.
-    Lock,
+    /// A locking or limited-slip differential: the k-th of those the drivetrain has
+    /// ([`drivetrain::locks`]).
+    Lock(usize),
     /// The engine's drive where it reaches the rev limiter (or idle, under the governor):
     /// drives `ω_e` toward its target with at most the drive's impulse, never slowing it.
     Engine,
+}
+
+impl LongKind {
+    /// This kind's slot in [`VehicleState::block_bounds`](super::VehicleState::block_bounds):
+    /// tyres 0–3, brakes 4–7, the clutch 8, the locks 9–11, the engine 12.
+    pub fn slot(self) -> usize {
+        match self {
+            LongKind::Tyre(i) => i,
+            LongKind::Brake(i) => 4 + i,
+            LongKind::Clutch => 8,
+            LongKind::Lock(k) => 9 + k,
+            LongKind::Engine => 12,
+        }
+    }
+}
+
+/// A bound as [`VehicleState::block_bounds`](super::VehicleState::block_bounds) keeps it: −1
+/// lower, 0 free, +1 upper.
+pub(crate) fn bound_number(b: Bound) -> f64 {
+    match b {
+        Bound::Free => 0.0,
+        Bound::Lower => -1.0,
+        Bound::Upper => 1.0,
+    }
+}
+
+/// The bound a kept number stands for (anything but ±1 is free).
+fn number_bound(x: f64) -> Bound {
+    if x == -1.0 {
+        Bound::Lower
+    } else if x == 1.0 {
+        Bound::Upper
+    } else {
+        Bound::Free
+    }
+}
+
+/// Keep the block's final bounds by kind for the next (sub)step; the kinds without a row this
+/// step are free.
+pub(crate) fn store_bounds(lb: &LongBlock, out: &mut [f64; BLOCK_ROWS]) {
+    *out = [0.0; BLOCK_ROWS];
+    for p in 0..lb.solver.n {
+        out[lb.kind[p].slot()] = bound_number(lb.solver.bound[p]);
+    }
 }
 
 /// Indices of the rotating parts in the block: the engine, then the four wheels.
@@ -303,7 +348,8 @@ pub(crate) struct LongBlock {
 /// ground, a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
 /// traction control's targets; with the rolling resistance), the clutch when a gear is in and it
 /// is engaged, the locking differentials, and the engine's drive where it reaches its rev limiter
-/// (`limiter`, from [`drivetrain::engine_push`]).
+/// (`limiter`, from [`drivetrain::engine_push`]). Each row's active-set search starts at the
+/// bound its kind ended the last (sub)step with (`bounds`, [`store_bounds`]).
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn long_block(
@@ -313,6 +359,7 @@ pub(crate) fn long_block(
     limiter: Option<EngineRow>,
     wheels: &[Option<WheelRows>; 4],
     b: &RigidBody,
+    bounds: &[f64; BLOCK_ROWS],
     dt: f64,
 ) -> LongBlock {
     let r = s.body.wheel_radius;
@@ -395,8 +442,8 @@ pub(crate) fn long_block(
         lb.clutch = Some(n);
         n += 1;
         let (locks, count) = drivetrain::locks(s);
-        for lock in &locks[..count] {
-            lb.kind[n] = LongKind::Lock;
+        for (k, lock) in locks[..count].iter().enumerate() {
+            lb.kind[n] = LongKind::Lock(k);
             lb.rot[n][1..].copy_from_slice(&lock.jacobian);
             lb.lock_bound[n] = lock.per_input * libm::fabs(cmd.ratio) * input;
             n += 1;
@@ -405,9 +452,9 @@ pub(crate) fn long_block(
         // Clutch open: a locked differential still ties its wheels; a limited-slip one carries
         // nothing without input torque.
         let (locks, count) = drivetrain::locks(s);
-        for lock in &locks[..count] {
+        for (k, lock) in locks[..count].iter().enumerate() {
             if lock.per_input.is_infinite() {
-                lb.kind[n] = LongKind::Lock;
+                lb.kind[n] = LongKind::Lock(k);
                 lb.rot[n][1..].copy_from_slice(&lock.jacobian);
                 lb.lock_bound[n] = f64::INFINITY;
                 n += 1;
@@ -422,6 +469,9 @@ pub(crate) fn long_block(
         n += 1;
     }
     lb.solver.n = n;
+    for p in 0..n {
+        lb.solver.bound[p] = number_bound(bounds[lb.kind[p].slot()]);
+    }
     // The coupling matrix: body part through the tyre rows, rotating parts through the rest.
     for p in 0..n {
         for q in 0..=p {

@@ -176,7 +176,7 @@ fn solve_long(
                 bias = -lb.target[p];
                 (lo, hi) = (0.0, lb.brake_cap[p]);
             }
-            LongKind::Lock => {
+            LongKind::Lock(_) => {
                 let m = lb.lock_bound[p];
                 if m.is_finite() {
                     (lo, hi) = (-m, m);
@@ -308,7 +308,7 @@ pub(crate) fn wheel_torques(lb: &LongBlock, cmd: &Command, dt: f64) -> ([(f64, f
     for p in 0..lb.solver.n {
         let acc = lb.solver.acc[p];
         match lb.kind[p] {
-            LongKind::Clutch | LongKind::Lock => {
+            LongKind::Clutch | LongKind::Lock(_) => {
                 for (i, t) in out.iter_mut().enumerate() {
                     t.0 += lb.rot[p][1 + i] * acc / dt;
                 }

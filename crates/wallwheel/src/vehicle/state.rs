@@ -8,6 +8,7 @@ use crate::body::RigidBody;
 use crate::ground::SurfaceKind;
 use crate::math::{clamp, Vec3};
 use crate::settings::{Contact, VehicleSettings};
+use crate::solver::BLOCK_ROWS;
 use serde::{Deserialize, Serialize};
 
 /// One wheel's impulses in a step (N·s), in the contact frame: along the ground normal, along
@@ -66,6 +67,17 @@ pub struct VehicleState {
     pub time: f64,
     pub wheels: [WheelState; 4],
     pub drivetrain: DrivetrainState,
+    /// Where each row of the drivetrain's block (docs/model.md §6) ended the last (sub)step:
+    /// −1 held at its lower bound, 0 free, +1 held at its upper bound (whole numbers kept as
+    /// f64, like the gear). One slot per kind of row: 0–3 the tyres (FL, FR, RL, RR), 4–7 the
+    /// brakes, 8 the clutch, 9–11 the differential locks (the first, second and third the
+    /// drivetrain has, in the order front, rear, centre), 12 the engine at its rev limiter.
+    /// The next step's row of each kind starts its active-set search there; a row absent last
+    /// step starts free. The block is solved exactly from any start, so these decide how many
+    /// passes the search takes and, through rounding, the last bits of the result: they are
+    /// state so that a restored snapshot steps exactly as the original.
+    #[serde(default)]
+    pub block_bounds: [f64; BLOCK_ROWS],
 }
 
 impl VehicleState {
@@ -112,6 +124,10 @@ impl VehicleState {
             &mut d.buttons,
             &mut d.tcs_factor,
         ] {
+            f(v);
+        }
+        // Last, so that a version-2 snapshot (without them) is this order's prefix.
+        for v in &mut self.block_bounds {
             f(v);
         }
     }
@@ -355,16 +371,21 @@ mod tests {
             time: 0.0,
             wheels: Default::default(),
             drivetrain: Default::default(),
+            block_bounds: [0.0; BLOCK_ROWS],
         };
         let mut n = 0;
         s.visit(&mut |_| n += 1);
         // body: mass + inertia 4, position/velocity/angular 9, orientation 4; steer, time 2;
-        // wheels 4 × (length, spin, angular velocity, 3 impulses); drivetrain 5.
-        assert_eq!(n, 4 + 9 + 4 + 2 + 4 * 6 + 5);
-        let (mut a, mut b) = (HASH_SEED, HASH_SEED);
+        // wheels 4 × (length, spin, angular velocity, 3 impulses); drivetrain 5; the block's
+        // bounds 13.
+        assert_eq!(n, 4 + 9 + 4 + 2 + 4 * 6 + 5 + 13);
+        let (mut a, mut b, mut c) = (HASH_SEED, HASH_SEED, HASH_SEED);
         s.hash_into(&mut a);
         s.wheels[3].impulse.lateral = 1e-300;
         s.hash_into(&mut b);
         assert_ne!(a, b);
+        s.block_bounds[12] = 1.0;
+        s.hash_into(&mut c);
+        assert_ne!(b, c);
     }
 }

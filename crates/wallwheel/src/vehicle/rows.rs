@@ -302,6 +302,14 @@ fn number_bound(x: f64) -> Bound {
     }
 }
 
+/// Start each row's active-set search at the bound its kind ended the last (sub)step with
+/// (`bounds`: [`VehicleState::block_bounds`](super::VehicleState::block_bounds)).
+pub(crate) fn start_bounds(lb: &mut LongBlock, bounds: &[f64; BLOCK_ROWS]) {
+    for p in 0..lb.solver.n {
+        lb.solver.bound[p] = number_bound(bounds[lb.kind[p].slot()]);
+    }
+}
+
 /// Keep the block's final bounds by kind for the next (sub)step; the kinds without a row this
 /// step are free.
 pub(crate) fn store_bounds(lb: &LongBlock, out: &mut [f64; BLOCK_ROWS]) {
@@ -348,8 +356,8 @@ pub(crate) struct LongBlock {
 /// ground, a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
 /// traction control's targets; with the rolling resistance), the clutch when a gear is in and it
 /// is engaged, the locking differentials, and the engine's drive where it reaches its rev limiter
-/// (`limiter`, from [`drivetrain::engine_push`]). Each row's active-set search starts at the
-/// bound its kind ended the last (sub)step with (`bounds`, [`store_bounds`]).
+/// (`limiter`, from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts
+/// them where their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn long_block(
@@ -359,7 +367,6 @@ pub(crate) fn long_block(
     limiter: Option<EngineRow>,
     wheels: &[Option<WheelRows>; 4],
     b: &RigidBody,
-    bounds: &[f64; BLOCK_ROWS],
     dt: f64,
 ) -> LongBlock {
     let r = s.body.wheel_radius;
@@ -469,9 +476,6 @@ pub(crate) fn long_block(
         n += 1;
     }
     lb.solver.n = n;
-    for p in 0..n {
-        lb.solver.bound[p] = number_bound(bounds[lb.kind[p].slot()]);
-    }
     // The coupling matrix: body part through the tyre rows, rotating parts through the rest.
     for p in 0..n {
         for q in 0..=p {

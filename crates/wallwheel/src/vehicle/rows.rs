@@ -283,7 +283,7 @@ impl LongKind {
 
 /// A bound as [`VehicleState::block_bounds`](super::VehicleState::block_bounds) keeps it: −1
 /// lower, 0 free, +1 upper.
-pub(crate) fn bound_number(b: Bound) -> f64 {
+fn bound_number(b: Bound) -> f64 {
     match b {
         Bound::Free => 0.0,
         Bound::Lower => -1.0,

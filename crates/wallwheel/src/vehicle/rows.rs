@@ -15,7 +15,7 @@ use super::steering::Steer;
 use crate::body::RigidBody;
 use crate::math::Vec3;
 use crate::settings::{Contact, Model, VehicleSettings};
-use crate::solver::{Block, Row, Spring, BLOCK_ROWS};
+use crate::solver::{Block, Bound, Row, Spring, BLOCK_ROWS};
 
 /// Shaft speed (m/s) above which the damper force stops growing: the suspension force is capped
 /// at `k·L0 + c·DAMPER_BLOWOFF` (for the bmw320i 15.2 kN a wheel, 5× its static load).
@@ -259,11 +259,64 @@ pub(crate) enum LongKind {
     /// The clutch: `ω_e − ratio Σ wᵢ ωᵢ`, bounded by the clutch's torque.
     #[default]
     Clutch,
-    /// A locking or limited-slip differential.
-    Lock,
+    /// A locking or limited-slip differential: the k-th of those the drivetrain has
+    /// ([`drivetrain::locks`]).
+    Lock(usize),
     /// The engine's drive where it reaches the rev limiter (or idle, under the governor):
     /// drives `ω_e` toward its target with at most the drive's impulse, never slowing it.
     Engine,
+}
+
+impl LongKind {
+    /// This kind's slot in [`VehicleState::block_bounds`](super::VehicleState::block_bounds):
+    /// tyres 0–3, brakes 4–7, the clutch 8, the locks 9–11, the engine 12.
+    pub fn slot(self) -> usize {
+        match self {
+            LongKind::Tyre(i) => i,
+            LongKind::Brake(i) => 4 + i,
+            LongKind::Clutch => 8,
+            LongKind::Lock(k) => 9 + k,
+            LongKind::Engine => 12,
+        }
+    }
+}
+
+/// A bound as [`VehicleState::block_bounds`](super::VehicleState::block_bounds) keeps it: −1
+/// lower, 0 free, +1 upper.
+fn bound_number(b: Bound) -> f64 {
+    match b {
+        Bound::Free => 0.0,
+        Bound::Lower => -1.0,
+        Bound::Upper => 1.0,
+    }
+}
+
+/// The bound a kept number stands for (anything but ±1 is free).
+fn number_bound(x: f64) -> Bound {
+    if x == -1.0 {
+        Bound::Lower
+    } else if x == 1.0 {
+        Bound::Upper
+    } else {
+        Bound::Free
+    }
+}
+
+/// Start each row's active-set search at the bound its kind ended the last (sub)step with
+/// (`bounds`: [`VehicleState::block_bounds`](super::VehicleState::block_bounds)).
+pub(crate) fn start_bounds(lb: &mut LongBlock, bounds: &[f64; BLOCK_ROWS]) {
+    for p in 0..lb.solver.n {
+        lb.solver.bound[p] = number_bound(bounds[lb.kind[p].slot()]);
+    }
+}
+
+/// Keep the block's final bounds by kind for the next (sub)step; the kinds without a row this
+/// step are free.
+pub(crate) fn store_bounds(lb: &LongBlock, out: &mut [f64; BLOCK_ROWS]) {
+    *out = [0.0; BLOCK_ROWS];
+    for p in 0..lb.solver.n {
+        out[lb.kind[p].slot()] = bound_number(lb.solver.bound[p]);
+    }
 }
 
 /// Indices of the rotating parts in the block: the engine, then the four wheels.
@@ -303,7 +356,8 @@ pub(crate) struct LongBlock {
 /// ground, a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
 /// traction control's targets; with the rolling resistance), the clutch when a gear is in and it
 /// is engaged, the locking differentials, and the engine's drive where it reaches its rev limiter
-/// (`limiter`, from [`drivetrain::engine_push`]).
+/// (`limiter`, from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts
+/// them where their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn long_block(
@@ -395,8 +449,8 @@ pub(crate) fn long_block(
         lb.clutch = Some(n);
         n += 1;
         let (locks, count) = drivetrain::locks(s);
-        for lock in &locks[..count] {
-            lb.kind[n] = LongKind::Lock;
+        for (k, lock) in locks[..count].iter().enumerate() {
+            lb.kind[n] = LongKind::Lock(k);
             lb.rot[n][1..].copy_from_slice(&lock.jacobian);
             lb.lock_bound[n] = lock.per_input * libm::fabs(cmd.ratio) * input;
             n += 1;
@@ -405,9 +459,9 @@ pub(crate) fn long_block(
         // Clutch open: a locked differential still ties its wheels; a limited-slip one carries
         // nothing without input torque.
         let (locks, count) = drivetrain::locks(s);
-        for lock in &locks[..count] {
+        for (k, lock) in locks[..count].iter().enumerate() {
             if lock.per_input.is_infinite() {
-                lb.kind[n] = LongKind::Lock;
+                lb.kind[n] = LongKind::Lock(k);
                 lb.rot[n][1..].copy_from_slice(&lock.jacobian);
                 lb.lock_bound[n] = f64::INFINITY;
                 n += 1;

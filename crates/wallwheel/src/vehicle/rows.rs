@@ -349,6 +349,9 @@ pub(crate) struct LongBlock {
     pub clutch: Option<usize>,
     pub tyre: [Option<usize>; 4],
     pub brake: [Option<usize>; 4],
+    /// Wheels on the ground that no other row turns (undriven, no brake row): their tyre row is
+    /// solved on its own, outside the block (`solve::single_tyres`).
+    pub single: [bool; 4],
     pub solver: Block,
 }
 
@@ -389,6 +392,7 @@ pub(crate) fn long_block(
         clutch: None,
         tyre: [None; 4],
         brake: [None; 4],
+        single: [false; 4],
         solver: Block::default(),
     };
     let mut n = 0;
@@ -475,6 +479,47 @@ pub(crate) fn long_block(
         lb.brake_cap[n] = e.impulse;
         n += 1;
     }
+    // A tyre row whose wheel no other row turns couples with the block only through the body,
+    // which is heavy: it is one row on one light wheel, exact on its own, so it leaves the block
+    // (the block's factorisation grows with the cube of its rows).
+    let mut turned = [false; 4];
+    for p in 0..n {
+        if !matches!(lb.kind[p], LongKind::Tyre(_)) {
+            for i in 0..4 {
+                turned[i] |= lb.rot[p][1 + i] != 0.0;
+            }
+        }
+    }
+    let mut m = 0;
+    for p in 0..n {
+        if let LongKind::Tyre(i) = lb.kind[p] {
+            if !turned[i] {
+                lb.tyre[i] = None;
+                lb.single[i] = true;
+                continue;
+            }
+        }
+        if m != p {
+            lb.kind[m] = lb.kind[p];
+            lb.rot[m] = lb.rot[p];
+            lb.target[m] = lb.target[p];
+            lb.brake_cap[m] = lb.brake_cap[p];
+            lb.one_sided[m] = lb.one_sided[p];
+            lb.lock_bound[m] = lb.lock_bound[p];
+            for slot in lb
+                .tyre
+                .iter_mut()
+                .chain(&mut lb.brake)
+                .chain([&mut lb.clutch])
+            {
+                if *slot == Some(p) {
+                    *slot = Some(m);
+                }
+            }
+        }
+        m += 1;
+    }
+    let n = m;
     lb.solver.n = n;
     // The coupling matrix: body part through the tyre rows, rotating parts through the rest.
     for p in 0..n {
@@ -516,6 +561,66 @@ pub(crate) fn contact_velocities(
 mod tests {
     use super::*;
     use crate::ground::SurfaceKind;
+
+    /// A rear-driven car in gear: the undriven front wheels, which no brake turns, leave the
+    /// block and are solved on their own; the driven rear wheels' tyre rows stay with the
+    /// clutch. Braked, every wheel's tyre row is in the block with its brake.
+    #[test]
+    fn undriven_unbraked_wheels_leave_the_block() {
+        let s = VehicleSettings::bmw320i();
+        assert_eq!(s.drivetrain.drive, crate::settings::Drive::Rear);
+        let b = RigidBody::new(1500.0, Vec3::new(2000.0, 2500.0, 600.0));
+        let contacts = [0, 1, 2, 3].map(|i| {
+            Some(WheelContact {
+                point_ws: s.mount_vs(i) - Vec3::Y * 0.5,
+                normal_ws: Vec3::Y,
+                center_ws: s.mount_vs(i) - Vec3::Y * 0.2,
+                length: 0.2,
+                friction: 1.0,
+                surface: SurfaceKind::Asphalt,
+                body: None,
+                ground_velocity_ws: Vec3::ZERO,
+            })
+        });
+        let mut cmd = Command {
+            throttle: 1.0,
+            ratio: 12.0,
+            engagement: 1.0,
+            clutch_torque: 400.0,
+            ..Command::default()
+        };
+        let dt = 1.0 / 60.0;
+        let steer = Steer::new([0.0; 4]);
+        let rows = |cmd: &Command| {
+            let w = wheel_rows(
+                &s,
+                Model::Default,
+                &b,
+                &contacts,
+                cmd,
+                0.0,
+                Vec3::ZERO,
+                &[0.0; 4],
+                &steer,
+                dt,
+            );
+            long_block(&s, cmd, 200.0, None, &w, &b, dt)
+        };
+        let lb = rows(&cmd);
+        assert_eq!(lb.single, [true, true, false, false]);
+        assert_eq!(lb.tyre.map(|t| t.is_some()), [false, false, true, true]);
+        let in_block = &lb.kind[..lb.solver.n];
+        assert!(in_block.contains(&LongKind::Clutch));
+        assert!(!in_block.contains(&LongKind::Tyre(0)) && !in_block.contains(&LongKind::Tyre(1)));
+        cmd.brake = [500.0; 4];
+        let braked = rows(&cmd);
+        assert_eq!(braked.single, [false; 4]);
+        for i in 0..4 {
+            let (t, k) = (braked.tyre[i].unwrap(), braked.brake[i].unwrap());
+            assert_eq!(braked.kind[t], LongKind::Tyre(i));
+            assert_eq!(braked.kind[k], LongKind::Brake(i));
+        }
+    }
 
     /// The rows of a wheel on flat ground point along the ground normal, the rolling direction
     /// (steered) and across it.

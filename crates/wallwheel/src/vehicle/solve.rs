@@ -8,7 +8,7 @@ use super::Assists;
 use crate::body::RigidBody;
 use crate::math::clamp;
 use crate::settings::{Contact, VehicleSettings};
-use crate::solver::{solve_contact, Softness};
+use crate::solver::{solve_contact, Softness, BLOCK_REGULARISATION};
 use crate::wall::{LateralInput, LateralTyre};
 
 /// Chassis corners and rigid wheels are stiff springs of at most this frequency (Hz).
@@ -201,6 +201,44 @@ fn solve_long(
             w.acc.longitudinal = lb.solver.acc[p];
         }
     }
+    most.max(single_tyres(s, lb, wheels, body, spin))
+}
+
+/// The tyre rows outside the block (wheels that no other row turns), each solved exactly on
+/// its own as the block would a row of its own: the new impulse `(A λ − v)/(A + γ)` in the
+/// friction bounds, with `A = n·K n + r²/I_w` and the tyre's softness γ (eq. 18). Returns the
+/// largest change.
+fn single_tyres(
+    s: &VehicleSettings,
+    lb: &LongBlock,
+    wheels: &mut [Option<WheelRows>; 4],
+    body: &mut RigidBody,
+    spin: &mut [f64; 5],
+) -> f64 {
+    let r = s.body.wheel_radius;
+    let mut most: f64 = 0.0;
+    for (i, w) in wheels.iter_mut().enumerate() {
+        let (Some(w), true) = (w, lb.single[i]) else {
+            continue;
+        };
+        let inv_inertia = lb.inv_inertia[1 + i];
+        let v = w.long.velocity(body) - r * spin[1 + i];
+        let n = w.load_impulse();
+        let gamma = if n > 0.0 {
+            libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n)
+        } else {
+            0.0
+        };
+        let a = w.long.inv_mass + r * r * inv_inertia;
+        let bound = friction_limit(s, w) * w.long_share;
+        let acc = w.acc.longitudinal;
+        let new = single_row(v, a, gamma, acc, bound);
+        let d = new - acc;
+        w.long.apply(body, d);
+        spin[1 + i] -= r * inv_inertia * d;
+        w.acc.longitudinal = new;
+        most = most.max(libm::fabs(d));
+    }
     most
 }
 
@@ -233,8 +271,10 @@ pub(crate) fn iterated(
             w.acc = st.impulse;
             w.normal.apply(body, w.acc.normal);
             w.lat.apply(body, w.acc.lateral);
-            if let Some(p) = lb.tyre[i] {
-                lb.solver.acc[p] = w.acc.longitudinal;
+            if lb.tyre[i].is_some() || lb.single[i] {
+                if let Some(p) = lb.tyre[i] {
+                    lb.solver.acc[p] = w.acc.longitudinal;
+                }
                 w.long.apply(body, w.acc.longitudinal);
                 spin[1 + i] -= r * lb.inv_inertia[1 + i] * w.acc.longitudinal;
             }
@@ -408,6 +448,14 @@ fn lateral_pair(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> Opt
         }
     }
     None
+}
+
+/// One row alone, as [`crate::solver::Block`] solves a block of one row: velocity `v` (m/s),
+/// `A = n·K n` (1/kg, with the block's regularisation), softness `gamma`, accumulated impulse
+/// `acc` (N·s); the new impulse zeroes `v + A (λ' − λ) + γ λ'` within `[−bound, bound]`.
+fn single_row(v: f64, a: f64, gamma: f64, acc: f64, bound: f64) -> f64 {
+    let diag = a + (gamma + BLOCK_REGULARISATION * a + f64::MIN_POSITIVE);
+    clamp((a * acc - v) / diag, -bound, bound)
 }
 
 /// Below this `1 − c₁c₂` an axle's lateral rows are solved one after the other.
@@ -599,6 +647,37 @@ mod tests {
         }
         // The cases reach the bounds often enough to test the held-row branches.
         assert!(held > 1_000, "{held} rows at a bound");
+    }
+
+    /// A tyre row solved on its own lands where the block puts a block of that one row, free
+    /// or at either friction bound.
+    #[test]
+    fn a_single_tyre_row_is_a_block_of_one() {
+        for (v, gamma, acc, bound) in [
+            (0.8, 0.0, 0.0, 50.0),
+            (-0.3, 2e-3, 1.5, 50.0),
+            (4.0, 1e-3, 0.2, 2.0),
+            (-4.0, 1e-3, -0.2, 2.0),
+            (0.5, 0.0, 0.0, 0.0),
+        ] {
+            let a = 0.06;
+            let mut b = crate::solver::Block {
+                n: 1,
+                ..Default::default()
+            };
+            b.a[0] = a;
+            b.velocity[0] = v;
+            b.gamma[0] = gamma;
+            b.acc[0] = acc;
+            (b.lo[0], b.hi[0]) = (-bound, bound);
+            b.solve();
+            let single = single_row(v, a, gamma, acc, bound);
+            assert!(
+                libm::fabs(single - b.acc[0]) <= 1e-12 * (1.0 + libm::fabs(single)),
+                "v {v}: {single} against the block's {}",
+                b.acc[0]
+            );
+        }
     }
 
     /// Two rows that coincide with rigid walls (`c₁c₂` = 1) have no unique split: the pair

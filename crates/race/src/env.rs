@@ -413,6 +413,9 @@ impl Env {
         let controls = action.controls(self.race.cars[0].vehicle.settings().steering.max_steer);
         let mut result = StepResult::default();
         let length = self.race.track.length;
+        // The centre line's direction at the car's projection after the last tick (what the
+        // observation needs: the projection does not change after it).
+        let mut tangent = P2::new(0.0, 0.0);
         for _ in 0..c.frame_skip {
             let (progress, hits, resets) = {
                 let car = &self.race.cars[0];
@@ -431,7 +434,7 @@ impl Env {
                 self.episode.barrier_hits += 1;
             }
             let v = car.vehicle.body().velocity_ws;
-            let (_, tangent) = self.race.track.point_at(car.projection.s);
+            tangent = self.race.track.point_at(car.projection.s).1;
             if v.x * tangent.x + v.z * tangent.z < -REVERSE_SPEED {
                 r -= c.reverse_penalty;
             }
@@ -456,12 +459,19 @@ impl Env {
         self.episode.laps = (self.episode.progress.max(0.0) / length) as u32;
         result.truncated = !result.terminated && self.episode.steps >= c.max_steps;
         self.done = result.terminated || result.truncated;
-        self.observe(obs);
+        self.observe_along(obs, tangent);
         result
     }
 
     /// Write the observation of the player's car into `obs`.
     pub fn observe(&self, obs: &mut [f32]) {
+        let tangent = self.race.track.point_at(self.race.cars[0].projection.s).1;
+        self.observe_along(obs, tangent);
+    }
+
+    /// [`Env::observe`] with the centre line's direction at the car's projection,
+    /// `track.point_at(projection.s).1`, already found.
+    fn observe_along(&self, obs: &mut [f32], tangent: P2) {
         let track = &self.race.track;
         let car = &self.race.cars[0];
         let b = car.vehicle.body();
@@ -474,7 +484,6 @@ impl Env {
             0.0
         };
         let pr = car.projection;
-        let (_, tangent) = track.point_at(pr.s);
         // + when the car points left of the racing direction.
         let heading_error = libm::atan2(f.dot(tangent.left()), f.dot(tangent));
         let head = [
@@ -495,10 +504,10 @@ impl Env {
         for d in &s.lookahead {
             put(s.curvature[track.index_at(pr.s + d)]);
         }
-        let origin = P2::new(b.position_ws.x, b.position_ws.z);
+        let fan = track.barrier_fan_at(P2::new(b.position_ws.x, b.position_ws.z), b.position_ws.y);
         for (c, sn) in &s.rays {
             let dir = f.scale(*c).plus(f.left().scale(*sn));
-            put(track.barrier_distance_at(origin, b.position_ws.y, dir, s.range));
+            put(fan.distance(dir, s.range));
         }
         let tl = car.vehicle.telemetry();
         for w in tl {

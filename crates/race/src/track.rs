@@ -340,7 +340,7 @@ const RAY_CELL: f64 = 4.0;
 
 /// A uniform grid over segments: each cell lists, ascending, the segments whose bounding box
 /// overlaps it (so the cell of a segment's start lists it).
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 struct SegmentGrid {
     /// Side of a cell (m).
     cell: f64,
@@ -348,8 +348,10 @@ struct SegmentGrid {
     z0: f64,
     nx: usize,
     nz: usize,
-    /// Cell `c` lists `items[start[c]..start[c + 1]]`.
-    start: Vec<u32>,
+    /// The far corner of the box: `(x0 + nx·cell, z0 + nz·cell)` (m).
+    hi: P2,
+    /// Cell `c` lists `items[cells[c][0]..cells[c][1]]`.
+    cells: Vec<[u32; 2]>,
     items: Vec<u32>,
 }
 
@@ -370,9 +372,11 @@ impl SegmentGrid {
             cell,
             nx: (((x1 - x0) / cell) as usize + 1).max(1),
             nz: (((z1 - z0) / cell) as usize + 1).max(1),
-            start: Vec::new(),
+            hi: P2::new(0.0, 0.0),
+            cells: Vec::new(),
             items: Vec::new(),
         };
+        g.hi = P2::new(g.x0 + g.nx as f64 * g.cell, g.z0 + g.nz as f64 * g.cell);
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); g.nx * g.nz];
         for (i, (a, b)) in segments.enumerate() {
             let (i0, i1) = (g.col(a.x.min(b.x)), g.col(a.x.max(b.x)));
@@ -383,10 +387,10 @@ impl SegmentGrid {
                 }
             }
         }
-        g.start.push(0);
         for c in cells {
+            let s0 = g.items.len() as u32;
             g.items.extend(c);
-            g.start.push(g.items.len() as u32);
+            g.cells.push([s0, g.items.len() as u32]);
         }
         g
     }
@@ -402,7 +406,8 @@ impl SegmentGrid {
 
     fn cell(&self, k: usize, j: usize) -> &[u32] {
         let c = j * self.nx + k;
-        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+        let [s0, s1] = self.cells[c];
+        &self.items[s0 as usize..s1 as usize]
     }
 
     /// Call `f` for every segment listed in a cell that overlaps the square of half side `r`
@@ -431,14 +436,48 @@ impl SegmentGrid {
         Some(())
     }
 
+    /// Cell (k, j)'s edges (m): [x low, x high, z low, z high].
+    fn edges(&self, k: usize, j: usize) -> [f64; 4] {
+        [
+            self.x0 + k as f64 * self.cell,
+            self.x0 + (k + 1) as f64 * self.cell,
+            self.z0 + j as f64 * self.cell,
+            self.z0 + (j + 1) as f64 * self.cell,
+        ]
+    }
+
+    /// What every ray from `p` shares in [`SegmentGrid::walk_ray`].
+    fn ray_origin(&self, p: P2) -> RayOrigin {
+        // Finite: a product by zero is zero only for a finite number.
+        let finite = p.x * 0.0 + p.z * 0.0 == 0.0;
+        let hi = self.hi;
+        let inside = finite && p.x >= self.x0 && p.x <= hi.x && p.z >= self.z0 && p.z <= hi.z;
+        RayOrigin {
+            p,
+            finite,
+            cell: inside.then(|| {
+                let (k, j) = (self.col(p.x), self.row(p.z));
+                (k, j, self.edges(k, j))
+            }),
+        }
+    }
+
     /// Walk the cells that the ray `origin + t·dir`, `t ∈ [0, max]`, passes through, nearest
-    /// first (Amanatides–Woo), calling `f(segments listed there)` for each cell that lists any;
+    /// first (Amanatides–Woo), calling `f(where in `items` the segments listed there are)` for
+    /// each cell that lists any;
     /// `f` returns a bound `t_stop` (the nearest hit so far), and the walk stops at the first
     /// cell, empty or not, that the ray leaves at or past it. An empty cell costs its step alone.
-    fn walk_ray(&self, origin: P2, dir: P2, max: f64, mut f: impl FnMut(&[u32]) -> f64) {
-        // All five finite: a product by zero is zero only for a finite number.
-        let zero = origin.x * 0.0 + origin.z * 0.0 + dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
-        if zero != 0.0 || max <= 0.0 {
+    fn walk_ray(
+        &self,
+        o: &RayOrigin,
+        dir: P2,
+        max: f64,
+        mut f: impl FnMut(core::ops::Range<usize>) -> f64,
+    ) {
+        let origin = o.p;
+        // All five finite (the origin's two checked once for every ray from it).
+        let zero = dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
+        if !o.finite || zero != 0.0 || max <= 0.0 {
             return;
         }
         // From here on nothing is NaN (finite over finite non-zero is finite or infinite, and
@@ -447,13 +486,7 @@ impl SegmentGrid {
         let min = |a: f64, b: f64| if a < b { a } else { b };
         let max_of = |a: f64, b: f64| if a > b { a } else { b };
         // Clip the ray to the grid's box.
-        let (lo, hi) = (
-            P2::new(self.x0, self.z0),
-            P2::new(
-                self.x0 + self.nx as f64 * self.cell,
-                self.z0 + self.nz as f64 * self.cell,
-            ),
-        );
+        let (lo, hi) = (P2::new(self.x0, self.z0), self.hi);
         let (mut t0, mut t1) = (0.0f64, max);
         for (o, d, l, h) in [(origin.x, dir.x, lo.x, hi.x), (origin.z, dir.z, lo.z, hi.z)] {
             if d == 0.0 {
@@ -469,56 +502,64 @@ impl SegmentGrid {
         if t0 > t1 {
             return;
         }
-        let entry = origin.plus(dir.scale(t0));
-        let (mut k, mut j) = (self.col(entry.x), self.row(entry.z));
+        // An origin in the box is where the ray enters it (t0 is ±0 then: `origin + dir·t0`
+        // is the origin, or a zero of the other sign, in the same cell), so its cell is the
+        // one found once for every ray from it.
+        let (k, j, e) = match o.cell {
+            Some(c) => c,
+            None => {
+                let entry = origin.plus(dir.scale(t0));
+                let (k, j) = (self.col(entry.x), self.row(entry.z));
+                (k, j, self.edges(k, j))
+            }
+        };
         // Per axis: the step, the t of the next cell boundary, and t per cell.
-        let axis = |o: f64, d: f64, i: usize, base: f64| -> (isize, f64, f64) {
+        let axis = |o: f64, d: f64, low: f64, high: f64| -> (isize, f64, f64) {
             if d > 0.0 {
-                let edge = base + (i + 1) as f64 * self.cell;
-                (1, (edge - o) / d, self.cell / d)
+                (1, (high - o) / d, self.cell / d)
             } else if d < 0.0 {
-                let edge = base + i as f64 * self.cell;
-                (-1, (edge - o) / d, -self.cell / d)
+                (-1, (low - o) / d, -self.cell / d)
             } else {
                 (0, f64::INFINITY, f64::INFINITY)
             }
         };
-        let (sx, mut tx, dx) = axis(origin.x, dir.x, k, self.x0);
-        let (sz, mut tz, dz) = axis(origin.z, dir.z, j, self.z0);
-        // The last column and row the steps can reach (none on an axis the ray does not
-        // cross: its step is never taken, its boundary's t being infinite).
-        let last = |s: isize, n: usize| match s {
-            1 => n - 1,
-            -1 => 0,
+        let (sx, mut tx, dx) = axis(origin.x, dir.x, e[0], e[1]);
+        let (sz, mut tz, dz) = axis(origin.z, dir.z, e[2], e[3]);
+        // The steps each axis can still take before the grid's edge (none on an axis the ray
+        // does not cross: its step is never taken, its boundary's t being infinite).
+        let left = |s: isize, i: usize, n: usize| match s {
+            1 => n - 1 - i,
+            -1 => i,
             _ => usize::MAX,
         };
-        let (kx, jz) = (last(sx, self.nx), last(sz, self.nz));
-        // The cell's index in `start`, kept along with (k, j).
+        let (mut kx, mut jz) = (left(sx, k, self.nx), left(sz, j, self.nz));
+        // The cell's index in `cells`, and how a step on each axis moves it.
         let mut c = j * self.nx + k;
+        let (cx, cz) = (sx, sz * self.nx as isize);
         // The walk stops in the cell the ray leaves (at min(tx, tz), or at t1, the grid's edge)
         // at or past the nearest hit: past `stop`, the smaller of the two.
         let mut stop = t1;
         loop {
-            let (s0, s1) = (self.start[c] as usize, self.start[c + 1] as usize);
+            let [s0, s1] = self.cells[c];
             if s0 != s1 {
-                stop = min(f(&self.items[s0..s1]), t1);
+                stop = min(f(s0 as usize..s1 as usize), t1);
             }
             if min(tx, tz) >= stop {
                 return;
             }
             if tx < tz {
-                if k == kx {
+                if kx == 0 {
                     return;
                 }
-                k = k.wrapping_add_signed(sx);
-                c = c.wrapping_add_signed(sx);
+                kx -= 1;
+                c = c.wrapping_add_signed(cx);
                 tx += dx;
             } else {
-                if j == jz {
+                if jz == 0 {
                     return;
                 }
-                j = j.wrapping_add_signed(sz);
-                c = c.wrapping_add_signed(sz * self.nx as isize);
+                jz -= 1;
+                c = c.wrapping_add_signed(cz);
                 tz += dz;
             }
         }
@@ -677,12 +718,72 @@ impl TrackGround {
     }
 }
 
+/// What the rays from one origin share in [`SegmentGrid::walk_ray`]: the origin, whether it is
+/// finite, and, when it lies in the grid's (closed) box, its cell (column, row) and that cell's
+/// edges ([`SegmentGrid::edges`]).
+#[derive(Clone, Copy, Debug)]
+struct RayOrigin {
+    p: P2,
+    finite: bool,
+    cell: Option<(usize, usize, [f64; 4])>,
+}
+
+/// Rays from one point at one height: [`Track::barrier_fan_at`].
+#[derive(Clone, Copy, Debug)]
+pub struct BarrierFan<'a> {
+    rays: &'a RayGrid,
+    origin: RayOrigin,
+    /// The barriers' heights at the segments' ends, when only those at the height count.
+    heights: Option<&'a [(f64, f64)]>,
+    y: f64,
+}
+
+impl BarrierFan<'_> {
+    /// [`Track::barrier_distance_at`] from the fan's origin and height along the unit
+    /// direction `dir` (world XZ), `max` m at most: the same bits.
+    pub fn distance(&self, dir: P2, max: f64) -> f64 {
+        let (y, listed) = (self.y, &self.rays.listed[..]);
+        let mut best = max;
+        self.rays.grid.walk_ray(&self.origin, dir, max, |cell| {
+            for (i, &(a, e)) in listed[cell.clone()].iter().enumerate() {
+                if let Some(h) = self.heights {
+                    let (ha, hb) = h[cell.start + i];
+                    if !(y > ha.min(hb) - BARRIER_BELOW && y < ha.max(hb) + BARRIER_ABOVE) {
+                        continue;
+                    }
+                }
+                // origin + t·dir = a + u·e: t = (a − o)×e / dir×e, u = (a − o)×dir / dir×e,
+                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]), with the
+                // signs flipped when dir×e < 0 (exact), u's test first (most segments fail it).
+                let denom = dir.cross(e);
+                let ao = a.minus(self.origin.p);
+                let flip = if denom < 0.0 { -1.0 } else { 1.0 };
+                let (un, dn) = (flip * ao.cross(dir), flip * denom);
+                if !(dn > 0.0 && un >= 0.0 && un <= dn) {
+                    continue;
+                }
+                let tn = flip * ao.cross(e);
+                if tn >= 0.0 && tn < best * dn {
+                    best = tn / dn;
+                }
+            }
+            // A crossing lies in a cell that lists its segment: once the nearest so far is
+            // inside the cells walked, no later cell has a nearer one (the walk stops there).
+            best
+        });
+        best
+    }
+}
+
 /// The segments of both barriers (start, start-to-end) and a grid over them, so that a ray
 /// walks one grid and stops at the first barrier it meets.
 #[derive(Clone, Debug)]
 struct RayGrid {
-    segments: Vec<(P2, P2)>,
-    /// Per segment, the heights of the road at its ends (a layered track's barriers).
+    /// Per entry of the grid's `items`, its segment (start, start-to-end), so that a walk
+    /// reads a cell's segments in a row.
+    listed: Vec<(P2, P2)>,
+    /// Per entry of `items`, the heights of the road at its segment's ends (a layered track's
+    /// barriers).
     heights: Option<Vec<(f64, f64)>>,
     grid: SegmentGrid,
 }
@@ -699,46 +800,34 @@ impl RayGrid {
             }
         }
         let layered = barriers.iter().all(|b| b.heights().is_some());
+        let grid = SegmentGrid::new(ends.iter().copied(), RAY_CELL);
         RayGrid {
-            heights: layered.then_some(heights),
-            grid: SegmentGrid::new(ends.iter().copied(), RAY_CELL),
-            segments: ends.iter().map(|&(a, b)| (a, b.minus(a))).collect(),
+            heights: layered.then(|| grid.items.iter().map(|&k| heights[k as usize]).collect()),
+            listed: grid
+                .items
+                .iter()
+                .map(|&k| {
+                    let (p, q) = ends[k as usize];
+                    (p, q.minus(p))
+                })
+                .collect(),
+            grid,
         }
     }
 
-    /// See [`Track::barrier_distance_at`].
-    fn cast(&self, origin: P2, y: f64, dir: P2, max: f64) -> f64 {
-        let mut best = max;
-        self.grid.walk_ray(origin, dir, max, |cell| {
-            for &k in cell {
-                // A NaN height: every level counts.
-                if let (Some(h), false) = (&self.heights, y.is_nan()) {
-                    let (ha, hb) = h[k as usize];
-                    if !(y > ha.min(hb) - BARRIER_BELOW && y < ha.max(hb) + BARRIER_ABOVE) {
-                        continue;
-                    }
-                }
-                let (a, e) = self.segments[k as usize];
-                // origin + t·dir = a + u·e: t = (a − o)×e / dir×e, u = (a − o)×dir / dir×e,
-                // tested without dividing (a hit needs t ∈ [0, best), u ∈ [0, 1]), with the
-                // signs flipped when dir×e < 0 (exact), u's test first (most segments fail it).
-                let denom = dir.cross(e);
-                let ao = a.minus(origin);
-                let flip = if denom < 0.0 { -1.0 } else { 1.0 };
-                let (un, dn) = (flip * ao.cross(dir), flip * denom);
-                if !(dn > 0.0 && un >= 0.0 && un <= dn) {
-                    continue;
-                }
-                let tn = flip * ao.cross(e);
-                if tn >= 0.0 && tn < best * dn {
-                    best = tn / dn;
-                }
-            }
-            // A crossing lies in a cell that lists its segment: once the nearest so far is
-            // inside the cells walked, no later cell has a nearer one (the walk stops there).
-            best
-        });
-        best
+    /// See [`Track::barrier_fan_at`].
+    fn fan(&self, origin: P2, y: f64) -> BarrierFan<'_> {
+        BarrierFan {
+            rays: self,
+            origin: self.grid.ray_origin(origin),
+            // A NaN height: every level counts.
+            heights: if y.is_nan() {
+                None
+            } else {
+                self.heights.as_deref()
+            },
+            y,
+        }
     }
 }
 
@@ -990,7 +1079,7 @@ impl Track {
     pub fn index_at(&self, s: f64) -> usize {
         let n = self.samples.len();
         let spacing = self.length / n as f64;
-        let k = libm::floor(s.rem_euclid(self.length) / spacing + 0.5) as usize;
+        let k = libm::floor(self.wrap(s) / spacing + 0.5) as usize;
         k % n
     }
 
@@ -998,7 +1087,7 @@ impl Track {
     pub fn point_at(&self, s: f64) -> (P2, P2) {
         let n = self.samples.len();
         let spacing = self.length / n as f64;
-        let s = s.rem_euclid(self.length);
+        let s = self.wrap(s);
         let k = (libm::floor(s / spacing) as usize).min(n - 1);
         let t = (s - k as f64 * spacing) / spacing;
         let (a, b) = (self.samples[k], self.samples[(k + 1) % n]);
@@ -1010,9 +1099,27 @@ impl Track {
         )
     }
 
+    /// `s.rem_euclid(length)` (m), the same bits, without its `fmod` for `s` in
+    /// `(−length, 2·length)`: there it is `s` itself on `[0, length)` (`fmod` returns an `s`
+    /// smaller than the divisor unchanged, -0 included), `s − length` on `[length, 2·length)`
+    /// (the exact remainder; exact by Sterbenz's lemma) and `s + length` below 0 (the
+    /// expression `rem_euclid` evaluates, with `s` for `fmod`'s result).
+    fn wrap(&self, s: f64) -> f64 {
+        let l = self.length;
+        if s >= 0.0 && s < l {
+            s
+        } else if s >= l && s < 2.0 * l {
+            s - l
+        } else if s < 0.0 && s > -l {
+            s + l
+        } else {
+            s.rem_euclid(l)
+        }
+    }
+
     /// Signed difference `b − a` of two track distances, wrapped into `(−length/2, length/2]`.
     pub fn delta_s(&self, a: f64, b: f64) -> f64 {
-        let mut d = (b - a).rem_euclid(self.length);
+        let mut d = self.wrap(b - a);
         if d > 0.5 * self.length {
             d -= self.length;
         }
@@ -1068,7 +1175,7 @@ impl Track {
         let tangent = b.pos.minus(a.pos).normalize_or_zero();
         Projection {
             index: i,
-            s: (a.s + t * spacing).rem_euclid(self.length),
+            s: self.wrap(a.s + t * spacing),
             lateral: p.minus(foot).dot(tangent.left()),
         }
     }
@@ -1077,7 +1184,7 @@ impl Track {
     /// crossing of either barrier, at any level, or `max` (m) when there is none within `max`
     /// (also for a non-finite ray).
     pub fn barrier_distance(&self, origin: P2, dir: P2, max: f64) -> f64 {
-        self.rays.cast(origin, f64::NAN, dir, max)
+        self.barrier_distance_at(origin, f64::NAN, dir, max)
     }
 
     /// [`Track::barrier_distance`] for a car whose centre of mass is at height `y` (m): on a
@@ -1085,7 +1192,14 @@ impl Track {
     /// under the bridge does not see the bridge's rails, nor one on it the barriers below.
     /// On a one-level track the same as [`Track::barrier_distance`].
     pub fn barrier_distance_at(&self, origin: P2, y: f64, dir: P2, max: f64) -> f64 {
-        self.rays.cast(origin, y, dir, max)
+        self.barrier_fan_at(origin, y).distance(dir, max)
+    }
+
+    /// The rays from `origin` for a car at height `y` (m; NaN: every level counts), for many
+    /// [`Track::barrier_distance_at`] from one point: [`BarrierFan::distance`] gives the same
+    /// bits, the work that depends on the origin alone (its grid cell) done once.
+    pub fn barrier_fan_at(&self, origin: P2, y: f64) -> BarrierFan<'_> {
+        self.rays.fan(origin, y)
     }
 
     /// The grid position for `slot` (0 = pole): two columns, 8 m between rows, behind the start
@@ -1688,6 +1802,189 @@ mod tests {
             .is_none());
         // So many vertices that they do not fit: the caller is told to walk them all.
         assert!(b.vertices_near(t.samples[0].pos, 500.0, &mut buf).is_none());
+    }
+
+    /// The previous ray cast (each ray found its cell and read its segments through their
+    /// indices), kept here as the reference: the cast a fan shares the origin's cell for.
+    fn reference_cast(t: &Track, origin: P2, y: f64, dir: P2, max: f64) -> f64 {
+        let g = &t.rays.grid;
+        let mut ends = Vec::new();
+        let mut heights = Vec::new();
+        for b in &t.barriers {
+            let (p, n) = (b.points(), b.points().len());
+            ends.extend((0..n).map(|i| (p[i], p[(i + 1) % n].minus(p[i]))));
+            if let Some(h) = b.heights() {
+                heights.extend((0..n).map(|i| (h[i], h[(i + 1) % n])));
+            }
+        }
+        let heights = t.layered().then_some(heights);
+        let mut best = max;
+        let mut f = |cell: &[u32]| {
+            for &k in cell {
+                if let (Some(h), false) = (&heights, y.is_nan()) {
+                    let (ha, hb) = h[k as usize];
+                    if !(y > ha.min(hb) - BARRIER_BELOW && y < ha.max(hb) + BARRIER_ABOVE) {
+                        continue;
+                    }
+                }
+                let (a, e) = ends[k as usize];
+                let denom = dir.cross(e);
+                let ao = a.minus(origin);
+                let flip = if denom < 0.0 { -1.0 } else { 1.0 };
+                let (un, dn) = (flip * ao.cross(dir), flip * denom);
+                if !(dn > 0.0 && un >= 0.0 && un <= dn) {
+                    continue;
+                }
+                let tn = flip * ao.cross(e);
+                if tn >= 0.0 && tn < best * dn {
+                    best = tn / dn;
+                }
+            }
+            best
+        };
+        let zero = origin.x * 0.0 + origin.z * 0.0 + dir.x * 0.0 + dir.z * 0.0 + max * 0.0;
+        if zero != 0.0 || max <= 0.0 {
+            return max;
+        }
+        let min = |a: f64, b: f64| if a < b { a } else { b };
+        let max_of = |a: f64, b: f64| if a > b { a } else { b };
+        let (lo, hi) = (
+            P2::new(g.x0, g.z0),
+            P2::new(g.x0 + g.nx as f64 * g.cell, g.z0 + g.nz as f64 * g.cell),
+        );
+        let (mut t0, mut t1) = (0.0f64, max);
+        for (o, d, l, h) in [(origin.x, dir.x, lo.x, hi.x), (origin.z, dir.z, lo.z, hi.z)] {
+            if d == 0.0 {
+                if o < l || o > h {
+                    return max;
+                }
+            } else {
+                let (a, b) = ((l - o) / d, (h - o) / d);
+                t0 = max_of(t0, min(a, b));
+                t1 = min(t1, max_of(a, b));
+            }
+        }
+        if t0 > t1 {
+            return max;
+        }
+        let entry = origin.plus(dir.scale(t0));
+        let (mut k, mut j) = (g.col(entry.x), g.row(entry.z));
+        let axis = |o: f64, d: f64, i: usize, base: f64| -> (isize, f64, f64) {
+            if d > 0.0 {
+                let edge = base + (i + 1) as f64 * g.cell;
+                (1, (edge - o) / d, g.cell / d)
+            } else if d < 0.0 {
+                let edge = base + i as f64 * g.cell;
+                (-1, (edge - o) / d, -g.cell / d)
+            } else {
+                (0, f64::INFINITY, f64::INFINITY)
+            }
+        };
+        let (sx, mut tx, dx) = axis(origin.x, dir.x, k, g.x0);
+        let (sz, mut tz, dz) = axis(origin.z, dir.z, j, g.z0);
+        let last = |s: isize, n: usize| match s {
+            1 => n - 1,
+            -1 => 0,
+            _ => usize::MAX,
+        };
+        let (kx, jz) = (last(sx, g.nx), last(sz, g.nz));
+        let mut stop = t1;
+        loop {
+            let [s0, s1] = g.cells[j * g.nx + k];
+            if s0 != s1 {
+                stop = min(f(&g.items[s0 as usize..s1 as usize]), t1);
+            }
+            if min(tx, tz) >= stop {
+                return best;
+            }
+            if tx < tz {
+                if k == kx {
+                    return best;
+                }
+                k = k.wrapping_add_signed(sx);
+                tx += dx;
+            } else {
+                if j == jz {
+                    return best;
+                }
+                j = j.wrapping_add_signed(sz);
+                tz += dz;
+            }
+        }
+    }
+
+    /// A fan's rays give the previous cast's bits: on both tracks, from points on, around and
+    /// far off the road (outside the grid too, and not finite), at the road's height, above and
+    /// below it and at no height, along random directions (the axes and zero too) and ranges.
+    #[test]
+    fn fan_rays_equal_the_previous_cast() {
+        let mut rng = 3;
+        for t in [Track::circuit(), Track::figure8().unwrap()] {
+            let mut hits = 0;
+            for k in 0..6000 {
+                let s = t.length * uniform(&mut rng);
+                let (c, tan) = t.point_at(s);
+                let off = match k % 10 {
+                    0 => 2000.0,
+                    1 | 2 => 200.0,
+                    _ => 40.0,
+                };
+                let mut o = c.plus(tan.left().scale(off * (uniform(&mut rng) - 0.5)));
+                if k % 97 == 0 {
+                    o = P2::new(f64::NAN, o.z);
+                }
+                let level = t.sample(t.index_at(s)).height;
+                let y = match k % 4 {
+                    0 => f64::NAN,
+                    1 => level + 0.5,
+                    2 => level + 20.0 * (uniform(&mut rng) - 0.5),
+                    _ => level - 1.0,
+                };
+                let fan = t.barrier_fan_at(o, y);
+                for r in 0..9 {
+                    let a = 2.0 * core::f64::consts::PI * uniform(&mut rng);
+                    let mut d = P2::new(libm::sin(a), libm::cos(a));
+                    match r {
+                        0 => d = P2::new(d.x.signum(), 0.0),
+                        1 => d = P2::new(0.0, d.z.signum()),
+                        2 if k % 13 == 0 => d = P2::new(0.0, 0.0),
+                        _ => {}
+                    }
+                    let max = if k % 50 == 0 {
+                        f64::INFINITY
+                    } else {
+                        0.5 + 150.0 * uniform(&mut rng)
+                    };
+                    let want = reference_cast(&t, o, y, d, max);
+                    let got = fan.distance(d, max);
+                    assert_eq!(got.to_bits(), want.to_bits(), "{o:?} {y} {d:?} {max}");
+                    assert_eq!(
+                        t.barrier_distance_at(o, y, d, max).to_bits(),
+                        want.to_bits()
+                    );
+                    hits += (got < max) as usize;
+                }
+            }
+            assert!(hits > 15000, "{hits} hits");
+        }
+    }
+
+    /// `wrap` is `rem_euclid(length)`, bit for bit, near and far from the loop.
+    #[test]
+    fn wrap_equals_rem_euclid() {
+        let t = Track::circuit();
+        let l = t.length;
+        let mut rng = 9;
+        let mut cases = vec![0.0, -0.0, l, -l, 2.0 * l, -2.0 * l, f64::NAN, f64::INFINITY];
+        for k in [l, 2.0 * l, -l] {
+            cases.extend([k.next_up(), k.next_down()]);
+        }
+        for _ in 0..20000 {
+            cases.push(8.0 * l * (uniform(&mut rng) - 0.5));
+        }
+        for s in cases {
+            assert_eq!(t.wrap(s).to_bits(), s.rem_euclid(l).to_bits(), "{s}");
+        }
     }
 
     /// A barrier ray finds the nearest crossing among all segments of both barriers; from the

@@ -148,6 +148,20 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
         if dir == Vec3::ZERO {
             continue;
         }
+        // A ray toward an upper corner, tested alone as well (its box above the centre): on
+        // open ground nothing reaches it (bench heightfield: 31,783 -> 31,296 instructions a
+        // vehicle-step; a mesh's test costs what it saves, so the lower rays are not tested).
+        let end = centre + dir * reach;
+        if up.dot(dir) > 0.0
+            && !ground.may_touch_above(
+                centre.min(end),
+                centre.max(end),
+                up,
+                up.dot(centre).min(up.dot(end)),
+            )
+        {
+            continue;
+        }
         let Some(hit) = ground.cast(&Cast::ray(centre, dir, reach)) else {
             continue;
         };
@@ -225,6 +239,31 @@ mod tests {
             "pushes back: {:?}",
             front.normal_ws
         );
+    }
+
+    /// Beside a cliff that rises above the car, the corners on its side touch it, the upper ones
+    /// too (their rays, which point up from the centre, are tested and cast on their own).
+    #[test]
+    fn upper_corners_touch_a_cliff_beside_the_car() {
+        let corners =
+            [-0.5, 0.5].map(|x| [-0.5, 0.5].map(|y| [-0.5, 0.5].map(|z| Vec3::new(x, y, z))));
+        let corners: [Vec3; 8] = core::array::from_fn(|k| corners[k / 4][(k / 2) % 2][k % 2]);
+        let cliff = Heightfield::from_fn(
+            201,
+            201,
+            0.01,
+            (-1.0, -1.0),
+            |x, _| if x >= 0.51 { 3.0 } else { 0.0 },
+            |_, _| Surface::ASPHALT,
+        )
+        .unwrap();
+        let k = query_corners(&corners, Vec3::ZERO, &body_at(1.0), &cliff, 1.0 / 60.0);
+        for (c, k) in corners.iter().zip(&k) {
+            assert_eq!(k.is_some(), c.x > 0.0, "corner {c:?}: {k:?}");
+            if let Some(k) = k {
+                assert!(k.separation < 0.02 && k.normal_ws.x < -0.9, "{k:?}");
+            }
+        }
     }
 
     /// A corner 5 mm above the ground is a speculative contact; one hovering 3 cm above it

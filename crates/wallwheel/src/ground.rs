@@ -1623,6 +1623,9 @@ mod tests {
             rough(1.0, 0.05, (-3.0, -2.0)),
             rough(1.0, 0.0, (-3.0, -2.0)),
             rough(0.5, 0.0, (2000.0, -1500.0)),
+            // Large cells and steep slopes: the face test's tolerance grows with the triangle.
+            rough(100.0, 150.0, (-2000.0, -1500.0)),
+            rough(0.5, 20.0, (-3.0, -2.0)),
         ];
         let mut seed = 5;
         let (mut hits, mut casts) = (0, 0);

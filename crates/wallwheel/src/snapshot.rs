@@ -40,7 +40,7 @@ impl core::fmt::Display for SnapshotError {
             SnapshotError::BadMagic => write!(f, "not a wallwheel snapshot (bad magic)"),
             SnapshotError::Version { found } => write!(
                 f,
-                "snapshot format version {}: this build reads version {}",
+                "snapshot format version {}: this build reads versions {} and 2",
                 char::from(*found).escape_default(),
                 char::from(VERSION)
             ),
@@ -139,7 +139,10 @@ impl VehicleState {
             && d.shift_timer >= 0.0
             && whole(d.buttons, 0.0, 3.0)
             && (0.0..=1.0).contains(&d.tcs_factor);
-        let bounds = s.block_bounds.iter().all(|b| [-1.0, 0.0, 1.0].contains(b));
+        let bounds = s
+            .block_bounds
+            .iter()
+            .all(|b| crate::vehicle::is_bound_number(*b));
         if !(ok && positive && drivetrain && bounds) {
             return Err(SnapshotError::BadValue);
         }
@@ -161,7 +164,10 @@ mod tests {
             bytes[3] = other;
             let e = VehicleState::from_bytes(&bytes).unwrap_err();
             assert_eq!(e, SnapshotError::Version { found: other });
-            assert!(e.to_string().contains("this build reads version 3"), "{e}");
+            assert!(
+                e.to_string().contains("this build reads versions 3 and 2"),
+                "{e}"
+            );
         }
     }
 

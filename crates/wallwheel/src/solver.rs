@@ -209,6 +209,13 @@ pub struct Block {
 /// 1.7 kg·m² wheel) and no flip.
 pub const BLOCK_REGULARISATION: f64 = 1e-8;
 
+/// A block row's diagonal `M_rr` from its coupling `A_rr` and softness `γ_r`: `A_rr + γ_r`, with
+/// [`BLOCK_REGULARISATION`] of `|A_rr|` and the smallest positive number added.
+#[inline]
+pub(crate) fn regularised(a: f64, gamma: f64) -> f64 {
+    a + (gamma + BLOCK_REGULARISATION * a.abs() + f64::MIN_POSITIVE)
+}
+
 impl Default for Block {
     fn default() -> Self {
         Block {
@@ -242,7 +249,7 @@ impl Block {
                 qr -= a * acc;
             }
             let d = row[r];
-            diag[r] = d + (self.gamma[r] + BLOCK_REGULARISATION * d.abs() + f64::MIN_POSITIVE);
+            diag[r] = regularised(d, self.gamma[r]);
             q[r] = qr;
         }
         let m = Coupling {

@@ -566,6 +566,8 @@ fn block_bounds_travel_with_the_snapshot() {
     let mut b = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
     b.restore(&wallwheel::VehicleState::from_bytes(&bytes).unwrap())
         .unwrap();
+    // The bounds came through the bytes themselves (stepping would overwrite them).
+    assert_eq!(b.state().block_bounds, a.state().block_bounds);
     let mut free = a.snapshot();
     free.block_bounds = [0.0; 13];
     let mut c = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();

@@ -566,6 +566,7 @@ fn step_wheels_carries_the_block_bounds_in_the_state() {
     let mut b = Vehicle::new(VehicleSettings::sport(), Model::Default).unwrap();
     b.restore(&wallwheel::VehicleState::from_bytes(&a.snapshot().to_bytes()).unwrap())
         .unwrap();
+    assert_eq!(b.state().block_bounds, a.state().block_bounds);
     for _ in 0..30 {
         engine_step(&mut a);
         engine_step(&mut b);

@@ -341,7 +341,7 @@ pub(crate) fn check_state(s: &VehicleSettings, st: &VehicleState) -> Result<(), 
         number(
             "block_bounds",
             b,
-            [-1.0, 0.0, 1.0].contains(&b),
+            super::rows::is_bound_number(b),
             "-1 (lower), 0 (free) or 1 (upper)",
         )?;
     }

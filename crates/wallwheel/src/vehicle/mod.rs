@@ -22,6 +22,7 @@
 mod checked;
 mod contact;
 pub(crate) mod drivetrain;
+pub(crate) use rows::is_bound_number;
 mod rows;
 mod solve;
 mod state;

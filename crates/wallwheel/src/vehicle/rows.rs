@@ -291,6 +291,11 @@ fn bound_number(b: Bound) -> f64 {
     }
 }
 
+/// Whether `x` is a kept bound: −1 (lower), 0 (free) or 1 (upper).
+pub(crate) fn is_bound_number(x: f64) -> bool {
+    x == -1.0 || x == 0.0 || x == 1.0
+}
+
 /// The bound a kept number stands for (anything but ±1 is free).
 fn number_bound(x: f64) -> Bound {
     if x == -1.0 {
@@ -356,7 +361,7 @@ pub(crate) struct LongBlock {
 }
 
 /// The longitudinal block of this substep (models with wheel spin): a tyre row per wheel on the
-/// ground, a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
+/// ground that another row turns (the others are marked `single`, solved alone), a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
 /// traction control's targets; with the rolling resistance), the clutch when a gear is in and it
 /// is engaged, the locking differentials, and the engine's drive where it reaches its rev limiter
 /// (`limiter`, from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts
@@ -612,6 +617,27 @@ mod tests {
         let in_block = &lb.kind[..lb.solver.n];
         assert!(in_block.contains(&LongKind::Clutch));
         assert!(!in_block.contains(&LongKind::Tyre(0)) && !in_block.contains(&LongKind::Tyre(1)));
+        // The handbrake on the rear wheels only: the front tyre rows leave, and every row
+        // after them moves up; each index still names its own row, with its own Jacobian.
+        let mut rear = cmd;
+        rear.handbrake = [0.0, 0.0, 800.0, 800.0];
+        let moved = rows(&rear);
+        assert_eq!(moved.single, [true, true, false, false]);
+        let clutch = moved.clutch.expect("clutch row");
+        assert_eq!(moved.kind[clutch], LongKind::Clutch);
+        assert_eq!(moved.rot[clutch][ENGINE], 1.0);
+        for i in 2..4 {
+            let (t, k) = (moved.tyre[i].unwrap(), moved.brake[i].unwrap());
+            assert_eq!(moved.kind[t], LongKind::Tyre(i));
+            assert_eq!(moved.rot[t][1 + i], -s.body.wheel_radius);
+            assert_eq!(moved.kind[k], LongKind::Brake(i));
+            assert_eq!(moved.rot[k][1 + i], 1.0);
+            assert_eq!(moved.brake_cap[k], 800.0 * dt);
+        }
+        assert!(moved.brake[0].is_none() && moved.brake[1].is_none());
+        assert!(moved.kind[..moved.solver.n]
+            .iter()
+            .all(|k| !matches!(k, LongKind::Tyre(0) | LongKind::Tyre(1))));
         cmd.brake = [500.0; 4];
         let braked = rows(&cmd);
         assert_eq!(braked.single, [false; 4]);

@@ -8,7 +8,7 @@ use super::Assists;
 use crate::body::RigidBody;
 use crate::math::clamp;
 use crate::settings::{Contact, VehicleSettings};
-use crate::solver::{solve_contact, Softness, BLOCK_REGULARISATION};
+use crate::solver::{regularised, solve_contact, Softness};
 use crate::wall::{LateralInput, LateralTyre};
 
 /// Chassis corners and rigid wheels are stiff springs of at most this frequency (Hz).
@@ -139,6 +139,7 @@ fn solve_long(
     wheels: &mut [Option<WheelRows>; 4],
     body: &mut RigidBody,
     spin: &mut [f64; 5],
+    order: &[usize; 4],
 ) -> f64 {
     let r = s.body.wheel_radius;
     for p in 0..lb.solver.n {
@@ -151,13 +152,9 @@ fn solve_long(
             LongKind::Tyre(i) => {
                 let w = wheels[i].as_ref().expect("tyre row of a wheel in contact");
                 v += w.long.velocity(body);
-                let n = w.load_impulse();
-                let bound = friction_limit(s, w) * w.long_share;
+                let bound;
+                (gamma, bound) = tyre_row(s, w);
                 (lo, hi) = (-bound, bound);
-                // A compliant tyre (eq. 18): γ = 1/(c Δt) with c = c_κ F_z / |v_x|.
-                if n > 0.0 {
-                    gamma = libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n);
-                }
             }
             LongKind::Brake(i) => {
                 let load = wheels[i].map_or(0.0, |w| w.load_impulse());
@@ -201,7 +198,7 @@ fn solve_long(
             w.acc.longitudinal = lb.solver.acc[p];
         }
     }
-    most.max(single_tyres(s, lb, wheels, body, spin))
+    most.max(single_tyres(s, lb, wheels, body, spin, order))
 }
 
 /// The tyre rows outside the block (wheels that no other row turns), each solved exactly on
@@ -214,23 +211,18 @@ fn single_tyres(
     wheels: &mut [Option<WheelRows>; 4],
     body: &mut RigidBody,
     spin: &mut [f64; 5],
+    order: &[usize; 4],
 ) -> f64 {
     let r = s.body.wheel_radius;
     let mut most: f64 = 0.0;
-    for (i, w) in wheels.iter_mut().enumerate() {
-        let (Some(w), true) = (w, lb.single[i]) else {
+    for &i in order {
+        let (Some(w), true) = (&mut wheels[i], lb.single[i]) else {
             continue;
         };
         let inv_inertia = lb.inv_inertia[1 + i];
         let v = w.long.velocity(body) - r * spin[1 + i];
-        let n = w.load_impulse();
-        let gamma = if n > 0.0 {
-            libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n)
-        } else {
-            0.0
-        };
+        let (gamma, bound) = tyre_row(s, w);
         let a = w.long.inv_mass + r * r * inv_inertia;
-        let bound = friction_limit(s, w) * w.long_share;
         let acc = w.acc.longitudinal;
         let new = single_row(v, a, gamma, acc, bound);
         let d = new - acc;
@@ -303,7 +295,7 @@ pub(crate) fn iterated(
             }
         }
         most = most.max(solve_anti_roll(bars, wheels, body));
-        most = most.max(solve_long(s, lb, wheels, body, spin));
+        most = most.max(solve_long(s, lb, wheels, body, spin, &order));
         for (axle, coupling) in pairs.iter().enumerate() {
             let ids = [order[2 * axle], order[2 * axle + 1]];
             let pair = coupling.and_then(|a12| {
@@ -321,10 +313,9 @@ pub(crate) fn iterated(
                 lateral_pair(g, c, acc, bound)
             });
             if let Some(x) = pair {
-                for k in 0..2 {
-                    let w = wheels[2 * axle + k]
-                        .as_mut()
-                        .expect("a pair's wheels touch");
+                for &i in &ids {
+                    let k = i - 2 * axle;
+                    let w = wheels[i].as_mut().expect("a pair's wheels touch");
                     w.lat.apply(body, x[k] - w.acc.lateral);
                     most = most.max(libm::fabs(x[k] - w.acc.lateral));
                     w.acc.lateral = x[k];
@@ -339,11 +330,8 @@ pub(crate) fn iterated(
             }
             for &i in &ids {
                 let Some(w) = &mut wheels[i] else { continue };
-                let lat = clamp(
-                    lateral.impulse(&lateral_input(w, body, dt)),
-                    -lateral_limit(s, w),
-                    lateral_limit(s, w),
-                );
+                let limit = lateral_limit(s, w);
+                let lat = clamp(lateral.impulse(&lateral_input(w, body, dt)), -limit, limit);
                 w.lat.apply(body, lat - w.acc.lateral);
                 most = most.max(libm::fabs(lat - w.acc.lateral));
                 w.acc.lateral = lat;
@@ -450,12 +438,24 @@ fn lateral_pair(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> Opt
     None
 }
 
+/// A tyre row's softness γ this iteration (eq. 18: `1/(c Δt)` with `c = c_κ F_z / |v_x|`; 0
+/// without load) and its friction bound (N·s): the friction limit, or once the tyre slides the
+/// share of it along the sliding direction.
+fn tyre_row(s: &VehicleSettings, w: &WheelRows) -> (f64, f64) {
+    let n = w.load_impulse();
+    let gamma = if n > 0.0 {
+        libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n)
+    } else {
+        0.0
+    };
+    (gamma, friction_limit(s, w) * w.long_share)
+}
+
 /// One row alone, as [`crate::solver::Block`] solves a block of one row: velocity `v` (m/s),
 /// `A = n·K n` (1/kg, with the block's regularisation), softness `gamma`, accumulated impulse
 /// `acc` (N·s); the new impulse zeroes `v + A (λ' − λ) + γ λ'` within `[−bound, bound]`.
 fn single_row(v: f64, a: f64, gamma: f64, acc: f64, bound: f64) -> f64 {
-    let diag = a + (gamma + BLOCK_REGULARISATION * a + f64::MIN_POSITIVE);
-    clamp((a * acc - v) / diag, -bound, bound)
+    clamp((a * acc - v) / regularised(a, gamma), -bound, bound)
 }
 
 /// Below this `1 − c₁c₂` an axle's lateral rows are solved one after the other.

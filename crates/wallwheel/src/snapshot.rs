@@ -40,9 +40,10 @@ impl core::fmt::Display for SnapshotError {
             SnapshotError::BadMagic => write!(f, "not a wallwheel snapshot (bad magic)"),
             SnapshotError::Version { found } => write!(
                 f,
-                "snapshot format version {}: this build reads versions {} and 2",
+                "snapshot format version {}: this build reads versions {} and {}",
                 char::from(*found).escape_default(),
-                char::from(VERSION)
+                char::from(VERSION),
+                char::from(VERSION_2)
             ),
             SnapshotError::BadLength { got, expected } => {
                 write!(f, "snapshot is {got} bytes, expected {expected}")

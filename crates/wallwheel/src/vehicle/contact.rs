@@ -125,9 +125,10 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
     // any ray goes along the car's up axis, first: where the ground cannot pass through the
     // part of that box above that level (a car riding on its wheels, on a slope too), no corner
     // casts at all.
-    let mut rays = [(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0.0); 8];
+    let mut rays = [(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0.0, Vec3::ZERO); 8];
     let (mut lo, mut hi) = (centre, centre);
-    let mut level = up.dot(centre);
+    let centre_level = up.dot(centre);
+    let mut level = centre_level;
     for (ray, c) in rays.iter_mut().zip(corners_vs) {
         let p = b.point_ws(*c);
         let vp = b.velocity_at(p);
@@ -139,25 +140,24 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
         lo = lo.min(end);
         hi = hi.max(end);
         level = level.min(up.dot(end));
-        *ray = (p, vp, dir, reach);
+        *ray = (p, vp, dir, reach, end);
     }
     if !ground.may_touch_above(lo, hi, up, level) {
         return out;
     }
-    for (slot, &(p, vp, dir, reach)) in out.iter_mut().zip(&rays) {
+    for (slot, &(p, vp, dir, reach, end)) in out.iter_mut().zip(&rays) {
         if dir == Vec3::ZERO {
             continue;
         }
         // A ray toward an upper corner, tested alone as well (its box above the centre): on
         // open ground nothing reaches it (bench heightfield: 31,783 -> 31,296 instructions a
         // vehicle-step; a mesh's test costs what it saves, so the lower rays are not tested).
-        let end = centre + dir * reach;
         if up.dot(dir) > 0.0
             && !ground.may_touch_above(
                 centre.min(end),
                 centre.max(end),
                 up,
-                up.dot(centre).min(up.dot(end)),
+                centre_level.min(up.dot(end)),
             )
         {
             continue;

@@ -361,11 +361,12 @@ pub(crate) struct LongBlock {
 }
 
 /// The longitudinal block of this substep (models with wheel spin): a tyre row per wheel on the
-/// ground that another row turns (the others are marked `single`, solved alone), a brake row per braked wheel (service brake, handbrake, or the anti-lock brakes' and
-/// traction control's targets; with the rolling resistance), the clutch when a gear is in and it
-/// is engaged, the locking differentials, and the engine's drive where it reaches its rev limiter
-/// (`limiter`, from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts
-/// them where their kinds ended the last (sub)step.
+/// ground that another row turns (the others are marked `single`, solved alone), a brake row
+/// per braked wheel (service brake, handbrake, or the anti-lock brakes' and traction control's
+/// targets; with the rolling resistance), the clutch when a gear is in and it is engaged, the
+/// locking differentials, and the engine's drive where it reaches its rev limiter (`limiter`,
+/// from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts them where
+/// their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
 pub(crate) fn long_block(

@@ -263,13 +263,12 @@ pub(crate) fn iterated(
             w.acc = st.impulse;
             w.normal.apply(body, w.acc.normal);
             w.lat.apply(body, w.acc.lateral);
-            if lb.tyre[i].is_some() || lb.single[i] {
-                if let Some(p) = lb.tyre[i] {
-                    lb.solver.acc[p] = w.acc.longitudinal;
-                }
-                w.long.apply(body, w.acc.longitudinal);
-                spin[1 + i] -= r * lb.inv_inertia[1 + i] * w.acc.longitudinal;
+            // Every wheel on the ground has a tyre row, in the block or single.
+            if let Some(p) = lb.tyre[i] {
+                lb.solver.acc[p] = w.acc.longitudinal;
             }
+            w.long.apply(body, w.acc.longitudinal);
+            spin[1 + i] -= r * lb.inv_inertia[1 + i] * w.acc.longitudinal;
         }
     }
     // Each axle's two lateral rows act on the body through nearly the same Jacobian; their

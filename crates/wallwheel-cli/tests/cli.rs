@@ -198,7 +198,7 @@ fn unwritable_output_exits_1() {
 /// `cargo run -p wallwheel-cli -- hash scenes/golden.toml` and say why in the commit message.
 #[test]
 fn golden_hash_of_a_long_scenario() {
-    const GOLDEN: &str = "479e144c6b2837db";
+    const GOLDEN: &str = "aac4443025b59d3f";
     let scene = root().join("scenes/golden.toml");
     let out = run(&["hash", scene.to_str().unwrap()]);
     assert!(out.status.success());

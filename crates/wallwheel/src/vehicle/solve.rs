@@ -77,27 +77,41 @@ fn solve_anti_roll(
 ) -> f64 {
     let mut most: f64 = 0.0;
     for bar in bars.iter_mut().flatten() {
-        let (a, b) = (bar.a, bar.b);
-        let (Some(wa), Some(wb)) = (wheels[a], wheels[b]) else {
+        let (Some(wa), Some(wb)) = (&wheels[bar.a], &wheels[bar.b]) else {
             continue;
         };
         let v = wa.normal.velocity(body) - wb.normal.velocity(body);
         let sp = &bar.spring;
         let delta = -(sp.h * v + sp.position_impulse + bar.acc) / (sp.h * bar.inv_mass + 1.0);
-        let new = clamp(bar.acc + delta, -wa.acc.normal, wb.acc.normal);
-        let d = new - bar.acc;
-        wa.normal.apply(body, d);
-        wb.normal.apply(body, -d);
-        bar.acc = new;
-        most = most.max(libm::fabs(d));
-        if let Some(w) = &mut wheels[a] {
-            w.anti_roll = new;
-        }
-        if let Some(w) = &mut wheels[b] {
-            w.anti_roll = -new;
-        }
+        most = most.max(move_bar(bar, bar.acc + delta, wheels, body));
     }
     most
+}
+
+/// Move `bar`'s impulse to `target` (N·s), within `[−N_a, N_b]` (the wheels' ground impulses,
+/// so that it never pulls a contact off the ground), applying the change to the body and
+/// writing each wheel's share; returns the size of the change.
+#[inline(always)]
+fn move_bar(
+    bar: &mut AntiRoll,
+    target: f64,
+    wheels: &mut [Option<WheelRows>; 4],
+    body: &mut RigidBody,
+) -> f64 {
+    let (Some(wa), Some(wb)) = (&wheels[bar.a], &wheels[bar.b]) else {
+        return 0.0;
+    };
+    let new = clamp(target, -wa.acc.normal, wb.acc.normal);
+    let d = new - bar.acc;
+    wa.normal.apply(body, d);
+    wb.normal.apply(body, -d);
+    bar.acc = new;
+    for (i, share) in [(bar.a, new), (bar.b, -new)] {
+        if let Some(w) = &mut wheels[i] {
+            w.anti_roll = share;
+        }
+    }
+    libm::fabs(d)
 }
 
 /// The friction limit μ_s N of a wheel this iteration (N·s), or infinite without one.
@@ -269,6 +283,12 @@ pub(crate) fn iterated(
             }
             w.long.apply(body, w.acc.longitudinal);
             spin[1 + i] -= r * lb.inv_inertia[1 + i] * w.acc.longitudinal;
+        }
+        // The bars start from their spring's static impulse `−Δt k C` (they keep no impulse
+        // between steps): started at 0, the wheels' ground rows had to take up the roll
+        // moment again in the second iteration.
+        for bar in bars.iter_mut().flatten() {
+            move_bar(bar, -bar.spring.position_impulse, wheels, body);
         }
     }
     // Each axle's two lateral rows act on the body through nearly the same Jacobian; their

@@ -131,7 +131,7 @@ pub(crate) fn step<G: Ground + ?Sized>(
         let w = &mut state.wheels[i];
         w.suspension_length = length;
         w.angular_velocity = speed / s.body.wheel_radius;
-        w.spin = (w.spin + w.angular_velocity * dt).rem_euclid(core::f64::consts::TAU);
+        w.spin = crate::math::wrap_turn(w.spin + w.angular_velocity * dt);
         w.impulse = Default::default();
         telemetry[i] = WheelTelemetry {
             in_contact: here.is_some(),

@@ -372,6 +372,23 @@ impl Quat {
     }
 }
 
+/// An angle `x` (rad) wrapped into [0, 2π): exactly `x.rem_euclid(2π)`, bit for bit, without
+/// its `fmod` for an angle that left [0, 2π) by less than a turn, as a wheel's drawing angle
+/// does each step. On [2π, 4π) `x − 2π` is exact (Sterbenz), which is `fmod`'s exact
+/// remainder; on (−2π, 0) `fmod` returns `x` and `rem_euclid` adds 2π, as here.
+pub fn wrap_turn(x: f64) -> f64 {
+    const TURN: f64 = core::f64::consts::TAU;
+    if (0.0..TURN).contains(&x) {
+        x
+    } else if (TURN..2.0 * TURN).contains(&x) {
+        x - TURN
+    } else if x > -TURN && x < 0.0 {
+        x + TURN
+    } else {
+        x.rem_euclid(TURN)
+    }
+}
+
 /// Clamp `x` to `[lo, hi]`; NaN stays NaN (callers validate first).
 pub fn clamp(x: f64, lo: f64, hi: f64) -> f64 {
     if x < lo {
@@ -436,6 +453,58 @@ mod tests {
         ] {
             let q = Quat::from_rotation_arc(a, b);
             assert!((q.rotate(a) - b).length() < 1e-9, "{a:?} -> {b:?}");
+        }
+    }
+
+    #[test]
+    fn wrap_turn_is_rem_euclid_bit_for_bit() {
+        let turn = core::f64::consts::TAU;
+        let mut x = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            turn,
+            -turn,
+            2.0 * turn,
+            -2.0 * turn,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+        ];
+        // The 64 numbers on either side of each end of the fast paths.
+        for edge in [0.0, turn, 2.0 * turn, -turn] {
+            let (mut up, mut down) = (edge, edge);
+            for _ in 0..64 {
+                (up, down) = (up.next_up(), down.next_down());
+                cases.extend([up, down]);
+            }
+        }
+        for _ in 0..200_000 {
+            // Mostly near the turn's range, some anywhere.
+            let r = next();
+            let u = (r >> 11) as f64 / (1u64 << 53) as f64;
+            cases.push(if r & 7 == 0 {
+                f64::from_bits(next())
+            } else {
+                (u * 6.0 - 2.5) * turn
+            });
+        }
+        for c in cases {
+            assert_eq!(
+                wrap_turn(c).to_bits(),
+                c.rem_euclid(turn).to_bits(),
+                "x = {c:e}"
+            );
         }
     }
 }

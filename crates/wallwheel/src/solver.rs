@@ -162,6 +162,9 @@ impl Spring {
 /// and the engine at its rev limiter.
 pub const BLOCK_ROWS: usize = 13;
 
+/// Free rows up to which a block's factorisation uses storage of this size.
+const SMALL_FREE: usize = 6;
+
 /// Where a block row's impulse sits: free, or held at its lower or upper bound.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Bound {
@@ -369,18 +372,35 @@ impl Coupling<'_> {
         y: &[f64; BLOCK_ROWS],
         bound: &[Bound; BLOCK_ROWS],
     ) -> [f64; BLOCK_ROWS] {
-        let n = self.n;
-        let mut out = *y;
         let mut free = [0usize; BLOCK_ROWS];
         let mut k = 0;
-        for r in 0..n {
+        for r in 0..self.n {
             if bound[r] == Bound::Free {
                 free[k] = r;
                 k += 1;
             }
         }
-        let mut l = [[0.0; BLOCK_ROWS]; BLOCK_ROWS];
-        let mut z = [0.0; BLOCK_ROWS];
+        // The factor's storage sized for the usual few free rows (a rear-driven car's block
+        // has four to six), so that a solve does not clear room for thirteen.
+        if k <= SMALL_FREE {
+            self.solve_free_in::<SMALL_FREE>(q, y, bound, &free[..k])
+        } else {
+            self.solve_free_in::<BLOCK_ROWS>(q, y, bound, &free[..k])
+        }
+    }
+
+    /// [`Coupling::solve_free`] for the free rows `free` (at most `K`).
+    fn solve_free_in<const K: usize>(
+        &self,
+        q: &[f64; BLOCK_ROWS],
+        y: &[f64; BLOCK_ROWS],
+        bound: &[Bound; BLOCK_ROWS],
+        free: &[usize],
+    ) -> [f64; BLOCK_ROWS] {
+        let (n, k) = (self.n, free.len());
+        let mut out = *y;
+        let mut l = [[0.0; K]; K];
+        let mut z = [0.0; K];
         for i in 0..k {
             let r = free[i];
             let row = self.row(r);

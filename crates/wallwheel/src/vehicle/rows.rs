@@ -369,6 +369,9 @@ pub(crate) struct LongBlock {
 /// their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
+// One caller (`Vehicle::pass`): inlined, the block (3.3 kB) is built in the caller's frame
+// (bench flat 21,543 -> 21,297 instructions a vehicle-step).
+#[inline(always)]
 pub(crate) fn long_block(
     s: &VehicleSettings,
     cmd: &Command,

@@ -293,7 +293,7 @@ pub(crate) fn write_wheels(
             let heading = steer.heading(i, up, fwd);
             st.angular_velocity = b.velocity_at(t.center_ws).dot(heading) / s.body.wheel_radius;
         }
-        st.spin = (st.spin + st.angular_velocity * dt).rem_euclid(core::f64::consts::TAU);
+        st.spin = crate::math::wrap_turn(st.spin + st.angular_velocity * dt);
         t.angular_velocity = st.angular_velocity;
         (t.drive_torque, t.brake_torque) = torques[i];
         let (Some(k), Some(w)) = (contacts[i], wheels[i]) else {

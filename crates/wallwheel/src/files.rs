@@ -161,8 +161,7 @@ impl Output {
             .expect("an uncommitted output has its file");
         let f = w.into_inner().map_err(|e| e.into_error())?;
         if let Some(tmp) = &self.tmp {
-            f.sync_all()?;
-            drop(f);
+            sync_and_close(f)?;
             std::fs::rename(tmp, &self.target)?;
             self.tmp = None;
         }
@@ -203,6 +202,12 @@ pub fn write_whole(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let mut out = Output::create(path)?;
     out.write_all(bytes)?;
     out.commit()
+}
+
+/// Sync `f` to disk and close it (before the rename over the target). A function rather than
+/// `drop(f)`: on wasm32 a `File` has nothing to drop, and clippy flags the `drop`.
+fn sync_and_close(f: File) -> io::Result<()> {
+    f.sync_all()
 }
 
 #[cfg(test)]

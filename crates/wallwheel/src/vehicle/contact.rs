@@ -112,40 +112,45 @@ pub(crate) fn query_wheels<G: Ground + ?Sized>(
 /// the corner's end point would take the plane of a curb's flank for a wall the corner passes
 /// over.)
 pub(crate) fn query_corners<G: Ground + ?Sized>(
-    corners_vs: &[Vec3; 8],
     centre_vs: Vec3,
+    half_vs: Vec3,
     b: &RigidBody,
     ground: &G,
     dt: f64,
 ) -> [Option<CornerContact>; 8] {
     let centre = b.point_ws(centre_vs);
-    let (_, up, _) = b.axes_ws();
+    let (x, up, z) = b.axes_ws();
+    let w = b.angular_velocity_ws;
+    // The box's half-axes (world, m), and each as the body's turning leaves it after the step:
+    // a corner is the centre plus ± each half-axis, so it and its motion are sums of these.
+    let half = [x * half_vs.x, up * half_vs.y, z * half_vs.z];
+    let moved = half.map(|e| e + w.cross(e) * dt);
+    let vc = b.velocity_at(centre);
+    let travel = vc * dt;
     let mut out = [None; 8];
-    // Where each corner is and where its ray ends; the box around every ray, and the lowest
-    // any ray goes along the car's up axis, first: where the ground cannot pass through the
-    // part of that box above that level (a car riding on its wheels, on a slope too), no corner
-    // casts at all.
-    let mut rays = [(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO, 0.0, Vec3::ZERO); 8];
+    // Where each ray ends, and the box around every ray and the lowest any ray goes along the
+    // car's up axis, first: where the ground cannot pass through the part of that box above
+    // that level (a car riding on its wheels, on a slope too), no corner casts at all.
+    let mut rays = [(Vec3::ZERO, 0.0, Vec3::ZERO); 8];
     let (mut lo, mut hi) = (centre, centre);
     let centre_level = up.dot(centre);
     let mut level = centre_level;
-    for (ray, c) in rays.iter_mut().zip(corners_vs) {
-        let p = b.point_ws(*c);
-        let vp = b.velocity_at(p);
-        let to = p + vp * dt - centre;
-        let length = to.length();
-        let reach = length + CORNER_SLOP / CORNER_GRAZE;
+    for (k, ray) in rays.iter_mut().enumerate() {
+        let s = corner_signs(k);
+        // From the centre to where the corner is at the end of the step.
+        let to = travel + moved[0] * s.x + moved[1] * s.y + moved[2] * s.z;
+        let reach = to.length() + CORNER_SLOP / CORNER_GRAZE;
         let dir = to.try_normalize().unwrap_or(Vec3::ZERO);
         let end = centre + dir * reach;
         lo = lo.min(end);
         hi = hi.max(end);
         level = level.min(up.dot(end));
-        *ray = (p, vp, dir, reach, end);
+        *ray = (dir, reach, end);
     }
     if !ground.may_touch_above(lo, hi, up, level) {
         return out;
     }
-    for (slot, &(p, vp, dir, reach, end)) in out.iter_mut().zip(&rays) {
+    for (k, (slot, &(dir, reach, end))) in out.iter_mut().zip(&rays).enumerate() {
         if dir == Vec3::ZERO {
             continue;
         }
@@ -165,6 +170,10 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
         let Some(hit) = ground.cast(&Cast::ray(centre, dir, reach)) else {
             continue;
         };
+        let s = corner_signs(k);
+        let d = half[0] * s.x + half[1] * s.y + half[2] * s.z;
+        let p = centre + d;
+        let vp = vc + w.cross(d);
         let n = hit.normal_ws;
         let sep = (p - hit.point_ws).dot(n);
         let approach = -(vp - hit.velocity_ws).dot(n);
@@ -180,6 +189,13 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
         });
     }
     out
+}
+
+/// The signs (±1) of chassis corner `k`'s half-axes along the body's x, y and z: bit 0 clear
+/// +x, bit 1 clear −y (the lower corners first), bit 2 clear +z.
+pub(crate) fn corner_signs(k: usize) -> Vec3 {
+    let sign = |bit: usize, clear: f64| if k & bit == 0 { clear } else { -clear };
+    Vec3::new(sign(1, 1.0), sign(2, -1.0), sign(4, 1.0))
 }
 
 #[cfg(test)]
@@ -245,9 +261,7 @@ mod tests {
     /// too (their rays, which point up from the centre, are tested and cast on their own).
     #[test]
     fn upper_corners_touch_a_cliff_beside_the_car() {
-        let corners =
-            [-0.5, 0.5].map(|x| [-0.5, 0.5].map(|y| [-0.5, 0.5].map(|z| Vec3::new(x, y, z))));
-        let corners: [Vec3; 8] = core::array::from_fn(|k| corners[k / 4][(k / 2) % 2][k % 2]);
+        let half = Vec3::new(0.5, 0.5, 0.5);
         let cliff = Heightfield::from_fn(
             201,
             201,
@@ -257,8 +271,9 @@ mod tests {
             |_, _| Surface::ASPHALT,
         )
         .unwrap();
-        let k = query_corners(&corners, Vec3::ZERO, &body_at(1.0), &cliff, 1.0 / 60.0);
-        for (c, k) in corners.iter().zip(&k) {
+        let k = query_corners(Vec3::ZERO, half, &body_at(1.0), &cliff, 1.0 / 60.0);
+        for (i, k) in k.iter().enumerate() {
+            let c = corner_signs(i) * 0.5;
             assert_eq!(k.is_some(), c.x > 0.0, "corner {c:?}: {k:?}");
             if let Some(k) = k {
                 assert!(k.separation < 0.02 && k.normal_ws.x < -0.9, "{k:?}");
@@ -266,29 +281,58 @@ mod tests {
         }
     }
 
+    /// A box sunk into flat ground, tilted and turning: each lower corner's contact is the
+    /// corner where `point_ws` puts it, at its depth below the plane; the corners are built
+    /// from the box's half-axes, so this checks that sum against the body's own transform.
+    #[test]
+    fn corner_contacts_are_at_the_corners_of_the_turned_box() {
+        let (centre, half) = (Vec3::new(0.1, 0.2, -0.3), Vec3::new(0.9, 0.4, 2.2));
+        let mut b = body_at(0.45);
+        b.orientation =
+            crate::math::Quat::from_axis_angle(Vec3::new(0.3, 1.0, -0.2).normalize_or_zero(), 0.7);
+        b.velocity_ws = Vec3::new(3.0, -0.5, 12.0);
+        b.angular_velocity_ws = Vec3::new(0.4, -1.1, 0.2);
+        let k = query_corners(centre, half, &b, &Plane::flat(), 1.0 / 60.0);
+        let mut touching = 0;
+        for (i, k) in k.iter().enumerate() {
+            let s = corner_signs(i);
+            let p = b.point_ws(centre + Vec3::new(s.x * half.x, s.y * half.y, s.z * half.z));
+            if p.y > 0.0 {
+                continue;
+            }
+            let k = k.unwrap_or_else(|| panic!("corner {i} at {p:?} is under the ground"));
+            assert!(
+                (k.point_ws - p).length() < 1e-12,
+                "{:?} against {p:?}",
+                k.point_ws
+            );
+            assert!((k.separation - p.y).abs() < 1e-12);
+            touching += 1;
+        }
+        assert!(
+            touching >= 2,
+            "the box should be sunk: {touching} corners under"
+        );
+    }
+
     /// A corner 5 mm above the ground is a speculative contact; one hovering 3 cm above it
     /// (the bench box's floor) is none while it does not move, but is one when it falls at
     /// 2 m/s (it would close the gap within the 1/60 s step).
     #[test]
     fn corners_within_the_speculative_margin_are_contacts() {
-        let corners = [Vec3::new(0.0, -0.5, 0.0); 8];
+        // A box of no width or length: its lower corners 0.5 m under the centre.
+        let half = Vec3::new(0.0, 0.5, 0.0);
         let dt = 1.0 / 60.0;
-        let near = query_corners(&corners, Vec3::ZERO, &body_at(0.505), &Plane::flat(), dt);
+        let near = query_corners(Vec3::ZERO, half, &body_at(0.505), &Plane::flat(), dt);
         let k = near[0].expect("speculative contact");
         assert!((k.separation - 0.005).abs() < 1e-12);
-        let hover = query_corners(&corners, Vec3::ZERO, &body_at(0.53), &Plane::flat(), dt);
+        let hover = query_corners(Vec3::ZERO, half, &body_at(0.53), &Plane::flat(), dt);
         assert!(hover.iter().all(Option::is_none));
         let mut falling = body_at(0.53);
         falling.velocity_ws = Vec3::new(0.0, -2.0, 0.0);
-        let fall = query_corners(&corners, Vec3::ZERO, &falling, &Plane::flat(), dt);
+        let fall = query_corners(Vec3::ZERO, half, &falling, &Plane::flat(), dt);
         assert!(fall[0].is_some());
-        let far = query_corners(
-            &corners,
-            Vec3::ZERO,
-            &body_at(0.7),
-            &Plane::flat(),
-            1.0 / 60.0,
-        );
+        let far = query_corners(Vec3::ZERO, half, &body_at(0.7), &Plane::flat(), 1.0 / 60.0);
         assert!(far.iter().all(Option::is_none));
     }
 }

@@ -162,6 +162,8 @@ struct Derived {
     corners_vs: [Vec3; 8],
     /// Centre of the chassis box (vehicle space, m): where the corners' rays start.
     centre_vs: Vec3,
+    /// Half the chassis box's size along the car's x, y, z (m).
+    half_vs: Vec3,
     /// Largest distance of a chassis corner from the centre of mass (m).
     reach: f64,
     /// The engine's peak torque at the gearbox, × `driveline_efficiency` (N·m).
@@ -173,17 +175,15 @@ impl Derived {
         let mounts_vs = [0, 1, 2, 3].map(|i| s.mount_vs(i));
         let half = Vec3::from_array(s.body.chassis_size) * 0.5;
         let o = Vec3::from_array(s.body.chassis_offset);
-        let mut corners_vs = [Vec3::ZERO; 8];
-        for (k, c) in corners_vs.iter_mut().enumerate() {
-            let sx = if k & 1 == 0 { 1.0 } else { -1.0 };
-            let sy = if k & 2 == 0 { -1.0 } else { 1.0 };
-            let sz = if k & 4 == 0 { 1.0 } else { -1.0 };
-            *c = o + Vec3::new(sx * half.x, sy * half.y, sz * half.z);
-        }
+        let corners_vs: [Vec3; 8] = core::array::from_fn(|k| {
+            let s = contact::corner_signs(k);
+            o + Vec3::new(s.x * half.x, s.y * half.y, s.z * half.z)
+        });
         Derived {
             mounts_vs,
             corners_vs,
             centre_vs: o,
+            half_vs: half,
             reach: corners_vs.iter().map(|c| c.length()).fold(0.0, f64::max),
             peak_torque: s
                 .drivetrain
@@ -643,7 +643,7 @@ impl Vehicle {
         );
         let mut corners = [None; 8];
         if let Pass::Owned = pass {
-            let k = contact::query_corners(&d.corners_vs, d.centre_vs, &st.body, ground, dt);
+            let k = contact::query_corners(d.centre_vs, d.half_vs, &st.body, ground, dt);
             rows::corner_rows(&st.body, &k, &mut corners);
         }
         let mut torques = [(0.0, 0.0); 4];

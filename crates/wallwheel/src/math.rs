@@ -372,7 +372,8 @@ impl Quat {
     }
 }
 
-/// An angle `x` (rad) wrapped into [0, 2π): exactly `x.rem_euclid(2π)`, bit for bit, without
+/// An angle `x` (rad) wrapped into [0, 2π] (2π itself only where `x + 2π` rounds up to it for a
+/// tiny negative `x`, as with `rem_euclid`): exactly `x.rem_euclid(2π)`, bit for bit, without
 /// its `fmod` for an angle that left [0, 2π) by less than a turn, as a wheel's drawing angle
 /// does each step. On [2π, 4π) `x − 2π` is exact (Sterbenz), which is `fmod`'s exact
 /// remainder; on (−2π, 0) `fmod` returns `x` and `rem_euclid` adds 2π, as here.

@@ -121,8 +121,9 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
     let centre = b.point_ws(centre_vs);
     let (x, up, z) = b.axes_ws();
     let w = b.angular_velocity_ws;
-    // The box's half-axes (world, m), and each as the body's turning leaves it after the step:
-    // a corner is the centre plus ± each half-axis, so it and its motion are sums of these.
+    // The box's half-axes e (world, m), and each moved by ω × e over the step (to first order,
+    // as a corner's velocity moves it): a corner is the centre plus ± each half-axis, so it
+    // and its motion are sums of these.
     let half = [x * half_vs.x, up * half_vs.y, z * half_vs.z];
     let moved = half.map(|e| e + w.cross(e) * dt);
     let vc = b.velocity_at(centre);
@@ -189,6 +190,12 @@ pub(crate) fn query_corners<G: Ground + ?Sized>(
         });
     }
     out
+}
+
+/// Chassis corner `k` (vehicle space, m) of the box at `centre` with half-size `half`.
+pub(crate) fn corner_vs(k: usize, centre: Vec3, half: Vec3) -> Vec3 {
+    let s = corner_signs(k);
+    centre + Vec3::new(s.x * half.x, s.y * half.y, s.z * half.z)
 }
 
 /// The signs (±1) of chassis corner `k`'s half-axes along the body's x, y and z: bit 0 clear
@@ -295,8 +302,7 @@ mod tests {
         let k = query_corners(centre, half, &b, &Plane::flat(), 1.0 / 60.0);
         let mut touching = 0;
         for (i, k) in k.iter().enumerate() {
-            let s = corner_signs(i);
-            let p = b.point_ws(centre + Vec3::new(s.x * half.x, s.y * half.y, s.z * half.z));
+            let p = b.point_ws(corner_vs(i, centre, half));
             if p.y > 0.0 {
                 continue;
             }
@@ -313,6 +319,39 @@ mod tests {
             touching >= 2,
             "the box should be sunk: {touching} corners under"
         );
+    }
+
+    /// A box hovering 3 cm above the ground and pitching: the corners its turning swings down
+    /// faster than the gap closes in the step (the front ones at 3.3 m/s, 5.5 cm in 1/60 s) are
+    /// contacts and the ones it lifts are not; pitching the other way swaps them, and without
+    /// turning none touches. Only the turning moves the corners here, so this checks each
+    /// half-axis's motion over the step.
+    #[test]
+    fn a_pitching_box_touches_with_the_corners_it_swings_down() {
+        let half = Vec3::new(0.9, 0.4, 2.2);
+        let dt = 1.0 / 60.0;
+        let lower_front = |k: usize| {
+            let s = corner_signs(k);
+            (s.y < 0.0, s.z > 0.0)
+        };
+        for (pitch, front_down) in [(1.5, true), (-1.5, false)] {
+            let mut b = body_at(0.43);
+            b.angular_velocity_ws = Vec3::new(pitch, 0.0, 0.0);
+            let k = query_corners(Vec3::ZERO, half, &b, &Plane::flat(), dt);
+            for (i, k) in k.iter().enumerate() {
+                let (lower, front) = lower_front(i);
+                assert_eq!(
+                    k.is_some(),
+                    lower && front == front_down,
+                    "corner {i}: {k:?}"
+                );
+                if let Some(k) = k {
+                    assert!((k.separation - 0.03).abs() < 1e-12, "{k:?}");
+                }
+            }
+        }
+        let still = query_corners(Vec3::ZERO, half, &body_at(0.43), &Plane::flat(), dt);
+        assert!(still.iter().all(Option::is_none));
     }
 
     /// A corner 5 mm above the ground is a speculative contact; one hovering 3 cm above it

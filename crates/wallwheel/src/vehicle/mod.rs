@@ -175,10 +175,7 @@ impl Derived {
         let mounts_vs = [0, 1, 2, 3].map(|i| s.mount_vs(i));
         let half = Vec3::from_array(s.body.chassis_size) * 0.5;
         let o = Vec3::from_array(s.body.chassis_offset);
-        let corners_vs: [Vec3; 8] = core::array::from_fn(|k| {
-            let s = contact::corner_signs(k);
-            o + Vec3::new(s.x * half.x, s.y * half.y, s.z * half.z)
-        });
+        let corners_vs: [Vec3; 8] = core::array::from_fn(|k| contact::corner_vs(k, o, half));
         Derived {
             mounts_vs,
             corners_vs,

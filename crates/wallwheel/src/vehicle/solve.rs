@@ -248,7 +248,8 @@ fn single_tyres(
     most
 }
 
-/// Default and Pacejka: warm start, then sequential impulses with accumulated clamping. Per
+/// Default and Pacejka: warm start (last step's wheel impulses; the anti-roll bars from their
+/// spring's static impulse), then sequential impulses with accumulated clamping. Per
 /// iteration: chassis corners; each wheel's ground row; the anti-roll bars; the longitudinal
 /// block (tyres, brakes, clutch, differentials, solved together exactly); each wheel's lateral
 /// tyre within what the friction circle |J| ≤ μ_s N leaves, an axle's two soft walls solved

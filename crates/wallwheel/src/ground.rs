@@ -1062,6 +1062,24 @@ impl Ground for Heightfield {
                 self.origin_x + i as f64 * self.cell,
                 self.origin_z + j as f64 * self.cell,
             );
+            let (h00, h10, h01, h11) = (
+                self.heights[k],
+                self.heights[k + 1],
+                self.heights[k + self.nx],
+                self.heights[k + self.nx + 1],
+            );
+            // First the whole cell: its highest point along `up` is a vertex (each triangle is
+            // flat). Below the plane by more than rounding could explain, no part of it rises
+            // above (a NaN vertex drops out of the max, as its triangles do from the test below).
+            let (ux, uz) = (up.x * self.cell, up.z * self.cell);
+            let top = (up.y * h00)
+                .max(up.y * h10 + ux)
+                .max(up.y * h01 + uz)
+                .max(up.y * h11 + (ux + uz))
+                + (up.x * x0 + up.z * z0);
+            if top < level - CELL_SLACK {
+                return false;
+            }
             // The part of the cell under the box, a little larger (rounding), in cell units.
             let local = |p: f64, origin: f64| (p - origin) / self.cell;
             let grow = CELL_SLACK / self.cell;
@@ -1072,12 +1090,6 @@ impl Ground for Heightfield {
             let (tz0, tz1) = (
                 (local(lo.z, z0) - grow).max(0.0),
                 (local(hi.z, z0) + grow).min(1.0),
-            );
-            let (h00, h10, h01, h11) = (
-                self.heights[k],
-                self.heights[k + 1],
-                self.heights[k + self.nx],
-                self.heights[k + self.nx + 1],
             );
             // The surface over that part is linear on either side of the diagonal tx = tz, so
             // its highest point along `up` is at a corner of the part or where the diagonal

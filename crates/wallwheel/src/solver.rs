@@ -241,7 +241,29 @@ impl Block {
     /// Solve for the change of every row's accumulated impulse; returns `Δλ` (N·s) and leaves
     /// the new impulses in `acc` and the final bounds in `bound`.
     pub fn solve(&mut self) -> [f64; BLOCK_ROWS] {
-        let n = self.n.min(BLOCK_ROWS);
+        // The usual sizes (a car's block has two to eight rows) each get their own copy, with
+        // `n` known when compiled: its loops unrolled, the same arithmetic in the same order.
+        match self.n.min(BLOCK_ROWS) {
+            1 => self.solve_sized::<1>(),
+            2 => self.solve_sized::<2>(),
+            3 => self.solve_sized::<3>(),
+            4 => self.solve_sized::<4>(),
+            5 => self.solve_sized::<5>(),
+            6 => self.solve_sized::<6>(),
+            7 => self.solve_sized::<7>(),
+            8 => self.solve_sized::<8>(),
+            _ => self.solve_sized::<BLOCK_ROWS>(),
+        }
+    }
+
+    /// [`Block::solve`] for `n = N` rows, or for any `n` where `N` is [`BLOCK_ROWS`].
+    #[inline(always)]
+    fn solve_sized<const N: usize>(&mut self) -> [f64; BLOCK_ROWS] {
+        let n = if N < BLOCK_ROWS {
+            N
+        } else {
+            self.n.min(BLOCK_ROWS)
+        };
         // M = A + Γ (+ the regularisation): A off the diagonal, `diag` on it; q = v + b − A λ.
         let mut diag = [0.0; BLOCK_ROWS];
         let mut q = [0.0; BLOCK_ROWS];
@@ -255,10 +277,10 @@ impl Block {
             diag[r] = regularised(d, self.gamma[r]);
             q[r] = qr;
         }
-        let m = Coupling {
+        let m = Coupling::<N> {
             a: &self.a,
             diag: &diag,
-            n,
+            rows: n,
         };
         // A feasible start: last step's impulses in this step's bounds, the held rows at theirs.
         let mut y = [0.0; BLOCK_ROWS];
@@ -338,27 +360,41 @@ impl Block {
     }
 }
 
-/// `M = A + Γ` of a block without a copy: `A` off the diagonal, `diag` on it.
-struct Coupling<'a> {
+/// `M = A + Γ` of a block without a copy: `A` off the diagonal, `diag` on it. Its size is `N`
+/// where `N` < [`BLOCK_ROWS`] (known when compiled), `rows` otherwise.
+struct Coupling<'a, const N: usize> {
     a: &'a [f64; BLOCK_ROWS * BLOCK_ROWS],
     diag: &'a [f64; BLOCK_ROWS],
-    n: usize,
+    rows: usize,
 }
 
 // Rows index the matrix, the bounds and the impulses together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
-impl Coupling<'_> {
+impl<const N: usize> Coupling<'_, N> {
+    /// The number of rows.
+    #[inline(always)]
+    fn n(&self) -> usize {
+        if N < BLOCK_ROWS {
+            N
+        } else {
+            self.rows
+        }
+    }
+
     /// Row r of `A` (its first n entries).
     #[inline]
     fn row(&self, r: usize) -> &[f64] {
-        &self.a[r * BLOCK_ROWS..r * BLOCK_ROWS + self.n]
+        &self.a[r * BLOCK_ROWS..r * BLOCK_ROWS + self.n()]
     }
 
     /// `(M y + q)_r`: row r's residual velocity at impulses `y`.
     fn residual(&self, q: &[f64; BLOCK_ROWS], y: &[f64; BLOCK_ROWS], r: usize) -> f64 {
+        let (row, d) = (self.row(r), self.diag[r]);
         let mut w = q[r];
-        for (c, (a, y)) in self.row(r).iter().zip(y).enumerate() {
-            w += if c == r { self.diag[r] } else { *a } * y;
+        for c in 0..row.len() {
+            // M_rc: A's entry off the diagonal, `diag` on it.
+            let m = if c == r { d } else { row[c] };
+            w += m * y[c];
         }
         w
     }
@@ -374,7 +410,7 @@ impl Coupling<'_> {
     ) -> [f64; BLOCK_ROWS] {
         let mut free = [0usize; BLOCK_ROWS];
         let mut k = 0;
-        for r in 0..self.n {
+        for r in 0..self.n() {
             if bound[r] == Bound::Free {
                 free[k] = r;
                 k += 1;
@@ -382,7 +418,9 @@ impl Coupling<'_> {
         }
         // The factor's storage sized for the usual few free rows (a rear-driven car's block
         // has four to six), so that a solve does not clear room for thirteen.
-        if k <= SMALL_FREE {
+        if N <= SMALL_FREE {
+            self.solve_free_in::<N>(q, y, bound, &free[..k])
+        } else if k <= SMALL_FREE {
             self.solve_free_in::<SMALL_FREE>(q, y, bound, &free[..k])
         } else {
             self.solve_free_in::<BLOCK_ROWS>(q, y, bound, &free[..k])
@@ -397,7 +435,7 @@ impl Coupling<'_> {
         bound: &[Bound; BLOCK_ROWS],
         free: &[usize],
     ) -> [f64; BLOCK_ROWS] {
-        let (n, k) = (self.n, free.len());
+        let (n, k) = (self.n(), free.len());
         let mut out = *y;
         let mut l = [[0.0; K]; K];
         let mut z = [0.0; K];
@@ -524,7 +562,8 @@ mod tests {
     /// Random box LCPs of every size, with random SPD couplings (some nearly singular), random
     /// bounds (some one-sided, some infinite) and random start sets: every solution lies in the
     /// box and satisfies complementarity to 1e-6 of its scale — free rows' residual zero, rows
-    /// at their lower bound pushing up, at their upper bound pushing down.
+    /// at their lower bound pushing up, at their upper bound pushing down. The copies for the
+    /// usual sizes give the general solve's bits (its result, impulses and bounds).
     #[test]
     #[allow(clippy::needless_range_loop)]
     fn random_box_lcps_are_solved_exactly() {
@@ -566,7 +605,13 @@ mod tests {
                 b.bound[r] = [Bound::Free, Bound::Lower, Bound::Upper][(rnd() * 3.0) as usize];
             }
             let before = b.acc;
+            let mut general = b.clone();
             let d = b.solve();
+            let d_general = general.solve_sized::<BLOCK_ROWS>();
+            let bits = |x: &[f64]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&d), bits(&d_general), "case {case}: n = {n}");
+            assert_eq!(bits(&b.acc), bits(&general.acc), "case {case}: n = {n}");
+            assert_eq!(b.bound, general.bound, "case {case}: n = {n}");
             for r in 0..n {
                 let y = b.acc[r];
                 assert!(

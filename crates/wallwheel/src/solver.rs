@@ -219,19 +219,24 @@ pub(crate) fn regularised(a: f64, gamma: f64) -> f64 {
     a + (gamma + BLOCK_REGULARISATION * a.abs() + f64::MIN_POSITIVE)
 }
 
+impl Block {
+    /// No rows; every coupling, velocity and impulse 0, every bound infinite and free.
+    pub const EMPTY: Block = Block {
+        n: 0,
+        a: [0.0; BLOCK_ROWS * BLOCK_ROWS],
+        velocity: [0.0; BLOCK_ROWS],
+        bias: [0.0; BLOCK_ROWS],
+        gamma: [0.0; BLOCK_ROWS],
+        lo: [f64::NEG_INFINITY; BLOCK_ROWS],
+        hi: [f64::INFINITY; BLOCK_ROWS],
+        acc: [0.0; BLOCK_ROWS],
+        bound: [Bound::Free; BLOCK_ROWS],
+    };
+}
+
 impl Default for Block {
     fn default() -> Self {
-        Block {
-            n: 0,
-            a: [0.0; BLOCK_ROWS * BLOCK_ROWS],
-            velocity: [0.0; BLOCK_ROWS],
-            bias: [0.0; BLOCK_ROWS],
-            gamma: [0.0; BLOCK_ROWS],
-            lo: [f64::NEG_INFINITY; BLOCK_ROWS],
-            hi: [f64::INFINITY; BLOCK_ROWS],
-            acc: [0.0; BLOCK_ROWS],
-            bound: [Bound::Free; BLOCK_ROWS],
-        }
+        Block::EMPTY
     }
 }
 

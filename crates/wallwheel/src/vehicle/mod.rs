@@ -651,7 +651,8 @@ impl Vehicle {
             let mut bars = rows::anti_roll_rows(s, &st.body, &wheels, &lengths, dt);
             let torque = drivetrain::engine_torque(s, cmd, st.drivetrain.engine_speed);
             let (engine, limiter) = drivetrain::engine_push(s, cmd, st.drivetrain.engine_speed, dt);
-            let mut lb = rows::long_block(s, cmd, torque, limiter, &wheels, &st.body, dt);
+            let mut lb = rows::LongBlock::EMPTY;
+            rows::long_block(&mut lb, s, cmd, torque, limiter, &wheels, &st.body, dt);
             rows::start_bounds(&mut lb, &st.block_bounds);
             let mut spin = [engine, spins[0], spins[1], spins[2], spins[3]];
             // Rolling resistance on the wheels without a brake row: a torque of c_rr N r (N last

@@ -328,7 +328,8 @@ pub(crate) fn store_bounds(lb: &LongBlock, out: &mut [f64; BLOCK_ROWS]) {
 pub(crate) const ENGINE: usize = 0;
 
 /// The longitudinal block of one substep: its rows, their Jacobians on the rotating parts, and
-/// the direct solver that holds the coupling matrix.
+/// the direct solver that holds the coupling matrix. [`long_block`] fills an empty one
+/// ([`LongBlock::EMPTY`]).
 #[derive(Clone, Debug)]
 pub(crate) struct LongBlock {
     pub kind: [LongKind; BLOCK_ROWS],
@@ -360,7 +361,26 @@ pub(crate) struct LongBlock {
     pub solver: Block,
 }
 
-/// The longitudinal block of this substep (models with wheel spin): a tyre row per wheel on the
+impl LongBlock {
+    /// No rows: every Jacobian, target and coupling 0, the solver's bounds infinite and free.
+    pub const EMPTY: LongBlock = LongBlock {
+        kind: [LongKind::Clutch; BLOCK_ROWS],
+        rot: [[0.0; 5]; BLOCK_ROWS],
+        target: [0.0; BLOCK_ROWS],
+        inv_inertia: [0.0; 5],
+        brake_cap: [0.0; BLOCK_ROWS],
+        one_sided: [false; BLOCK_ROWS],
+        lock_bound: [0.0; BLOCK_ROWS],
+        clutch_cap: 0.0,
+        clutch: None,
+        tyre: [None; 4],
+        brake: [None; 4],
+        single: [false; 4],
+        solver: Block::EMPTY,
+    };
+}
+
+/// Fills the empty `lb` with the longitudinal block of this substep (models with wheel spin): a tyre row per wheel on the
 /// ground that another row turns (the others are marked `single`, solved alone), a brake row
 /// per braked wheel (service brake, handbrake, or the anti-lock brakes' and traction control's
 /// targets; with the rolling resistance), the clutch when a gear is in and it is engaged, the
@@ -369,10 +389,13 @@ pub(crate) struct LongBlock {
 /// their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
-// One caller (`Vehicle::pass`): inlined, the block (3.3 kB) is built in the caller's frame
-// (bench flat 21,543 -> 21,297 instructions a vehicle-step).
+// One caller (`Vehicle::pass`): inlined, and written into the caller's block (3.3 kB) rather
+// than returned, which copied it (bench flat 21,543 -> 21,297 instructions a vehicle-step
+// inlined; 20,075 -> 19,854 written in place).
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn long_block(
+    lb: &mut LongBlock,
     s: &VehicleSettings,
     cmd: &Command,
     engine_torque: f64,
@@ -380,30 +403,17 @@ pub(crate) fn long_block(
     wheels: &[Option<WheelRows>; 4],
     b: &RigidBody,
     dt: f64,
-) -> LongBlock {
+) {
     let r = s.body.wheel_radius;
     let inv_w = 1.0 / s.body.wheel_inertia;
-    let mut lb = LongBlock {
-        kind: [LongKind::Clutch; BLOCK_ROWS],
-        rot: [[0.0; 5]; BLOCK_ROWS],
-        target: [0.0; BLOCK_ROWS],
-        inv_inertia: [
-            1.0 / s.drivetrain.engine_inertia,
-            inv_w,
-            inv_w,
-            inv_w,
-            inv_w,
-        ],
-        brake_cap: [0.0; BLOCK_ROWS],
-        one_sided: [false; BLOCK_ROWS],
-        lock_bound: [0.0; BLOCK_ROWS],
-        clutch_cap: cmd.clutch_torque * dt,
-        clutch: None,
-        tyre: [None; 4],
-        brake: [None; 4],
-        single: [false; 4],
-        solver: Block::default(),
-    };
+    lb.inv_inertia = [
+        1.0 / s.drivetrain.engine_inertia,
+        inv_w,
+        inv_w,
+        inv_w,
+        inv_w,
+    ];
+    lb.clutch_cap = cmd.clutch_torque * dt;
     let mut n = 0;
     for i in 0..4 {
         if wheels[i].is_some() {
@@ -545,7 +555,6 @@ pub(crate) fn long_block(
             lb.solver.a[q * BLOCK_ROWS + p] = a;
         }
     }
-    lb
 }
 
 /// Each contact point's (longitudinal, lateral) velocity after the solve, before the body
@@ -613,7 +622,9 @@ mod tests {
                 &steer,
                 dt,
             );
-            long_block(&s, cmd, 200.0, None, &w, &b, dt)
+            let mut lb = LongBlock::EMPTY;
+            long_block(&mut lb, &s, cmd, 200.0, None, &w, &b, dt);
+            lb
         };
         let lb = rows(&cmd);
         assert_eq!(lb.single, [true, true, false, false]);

@@ -1070,14 +1070,23 @@ impl Ground for Heightfield {
             );
             // First the whole cell: its highest point along `up` is a vertex (each triangle is
             // flat). Below the plane by more than rounding could explain, no part of it rises
-            // above (a NaN vertex drops out of the max, as its triangles do from the test below).
+            // above, and the test below would say so too: the margin grows with the size of the
+            // terms (a coordinate of 1e10 m rounds by 1e-6 m), and heights so large that their
+            // differences overflow (or infinite) leave no cell rejected here. A NaN vertex drops
+            // out of the max, as its triangles do from the test below.
             let (ux, uz) = (up.x * self.cell, up.z * self.cell);
-            let top = (up.y * h00)
-                .max(up.y * h10 + ux)
-                .max(up.y * h01 + uz)
-                .max(up.y * h11 + (ux + uz))
-                + (up.x * x0 + up.z * z0);
-            if top < level - CELL_SLACK {
+            let (base, h) = (up.x * x0 + up.z * z0, [h00, h10, h01, h11]);
+            let top = (up.y * h[0])
+                .max(up.y * h[1] + ux)
+                .max(up.y * h[2] + uz)
+                .max(up.y * h[3] + (ux + uz))
+                + base;
+            let size = libm::fabs(up.x * x0)
+                + libm::fabs(up.z * z0)
+                + libm::fabs(ux)
+                + libm::fabs(uz)
+                + h.map(libm::fabs).into_iter().fold(0.0, f64::max);
+            if top < level - (CELL_SLACK + 1e-12 * size) {
                 return false;
             }
             // The part of the cell under the box, a little larger (rounding), in cell units.
@@ -1423,6 +1432,48 @@ mod tests {
         assert!(hills.may_touch(Vec3::new(0.0, -1.0, 0.0), Vec3::new(1.0, 2.0, 1.0)));
         // Off the grid there is no ground.
         assert!(!hills.may_touch(Vec3::new(50.0, -1.0, 0.0), Vec3::new(51.0, 1.0, 1.0)));
+    }
+
+    /// The whole-cell pre-test of `may_touch_above` leaves the answer to the exact test where
+    /// rounding or overflow could mislead it: a cell 1e10 m out whose highest corner lies a
+    /// rounding error above the plane, and heights near `f64::MAX` whose differences overflow
+    /// in the exact test (which then takes the cell as rising above). Both cases came from a
+    /// review; with a fixed margin of 1e-6 m the pre-test rejected them.
+    #[test]
+    fn may_touch_above_pretest_defers_to_the_exact_test() {
+        let one_cell = |origin: (f64, f64), cell: f64, heights: [f64; 4]| Heightfield {
+            nx: 2,
+            nz: 2,
+            cell,
+            origin_x: origin.0,
+            origin_z: origin.1,
+            heights: heights.to_vec(),
+            surfaces: vec![Surface::ASPHALT],
+            surface_map: vec![0],
+        };
+        let far = one_cell(
+            (1795280681.936327, 8591616167.81147),
+            0.1,
+            [
+                -32.90963836996572,
+                -22.584357443761604,
+                -17.700612565633648,
+                -40.82752514304969,
+            ],
+        );
+        let up = Vec3::new(0.4145475111604357, 0.4295107199415791, 0.80229103350714);
+        let (lo, hi) = (
+            Vec3::new(far.origin_x - 1.0, -100.0, far.origin_z - 1.0),
+            Vec3::new(far.origin_x + 1.0, 100.0, far.origin_z + 1.0),
+        );
+        assert!(far.may_touch_above(lo, hi, up, 7637205745.77886));
+        let huge = one_cell((0.0, 0.0), 1.0, [-1.7e308, 1.7e308, 0.0, 1.7e308]);
+        let up = Vec3::new(1.0, 1e-300, 0.0);
+        let (lo, hi) = (
+            Vec3::new(-1.0, -f64::MAX, -1.0),
+            Vec3::new(2.0, f64::MAX, 2.0),
+        );
+        assert!(huge.may_touch_above(lo, hi, up, 2e8));
     }
 
     /// `may_touch_above` may skip casts only where none could hit: random rays, each with a

@@ -246,7 +246,7 @@ impl Block {
     /// Solve for the change of every row's accumulated impulse; returns `Δλ` (N·s) and leaves
     /// the new impulses in `acc` and the final bounds in `bound`.
     pub fn solve(&mut self) -> [f64; BLOCK_ROWS] {
-        // The usual sizes (a car's block has two to eight rows) each get their own copy, with
+        // The usual sizes (a car's block usually has two to eight rows) each get a copy, with
         // `n` known when compiled: its loops unrolled, the same arithmetic in the same order.
         match self.n.min(BLOCK_ROWS) {
             1 => self.solve_sized::<1>(),

@@ -380,13 +380,13 @@ impl LongBlock {
     };
 }
 
-/// Fills the empty `lb` with the longitudinal block of this substep (models with wheel spin): a tyre row per wheel on the
-/// ground that another row turns (the others are marked `single`, solved alone), a brake row
-/// per braked wheel (service brake, handbrake, or the anti-lock brakes' and traction control's
-/// targets; with the rolling resistance), the clutch when a gear is in and it is engaged, the
-/// locking differentials, and the engine's drive where it reaches its rev limiter (`limiter`,
-/// from [`drivetrain::engine_push`]). Every row starts free; [`start_bounds`] puts them where
-/// their kinds ended the last (sub)step.
+/// Fills the empty `lb` with the longitudinal block of this substep (models with wheel spin): a
+/// tyre row per wheel on the ground that another row turns (the others are marked `single`,
+/// solved alone), a brake row per braked wheel (service brake, handbrake, or the anti-lock
+/// brakes' and traction control's targets; with the rolling resistance), the clutch when a gear
+/// is in and it is engaged, the locking differentials, and the engine's drive where it reaches
+/// its rev limiter (`limiter`, from [`drivetrain::engine_push`]). Every row starts free;
+/// [`start_bounds`] puts them where their kinds ended the last (sub)step.
 // Rows index the Jacobians, targets and bounds together, as the math writes them.
 #[allow(clippy::needless_range_loop)]
 // One caller (`Vehicle::pass`): inlined, and written into the caller's block (3.3 kB) rather

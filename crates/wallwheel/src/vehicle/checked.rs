@@ -54,6 +54,7 @@ fn vec(v: Vec3) -> String {
     format!("[{}, {}, {}]", v.x, v.y, v.z)
 }
 
+#[cold]
 fn answer(field: &'static str, value: String) -> GroundError {
     GroundError::Answer { field, value }
 }
@@ -72,7 +73,9 @@ pub(crate) fn gravity<G: Ground + ?Sized>(ground: &G) -> Result<f64, GroundError
     }
 }
 
-/// Whether a hit is one the car can use.
+/// Whether a hit is one the car can use. Inlined into the cast: a good hit costs its
+/// comparisons (the errors are built out of line).
+#[inline(always)]
 fn check_hit(h: &Hit) -> Result<(), GroundError> {
     if !(h.distance.is_finite() && h.distance >= 0.0) {
         return Err(answer("hit.distance", format!("{}", h.distance)));

@@ -1057,17 +1057,12 @@ impl Ground for Heightfield {
     fn may_touch_above(&self, lo: Vec3, hi: Vec3, up: Vec3, level: f64) -> bool {
         let level = level - CELL_SLACK;
         self.cells_may_touch(lo, hi, |i, j| {
-            let k = j * self.nx + i;
             let (x0, z0) = (
                 self.origin_x + i as f64 * self.cell,
                 self.origin_z + j as f64 * self.cell,
             );
-            let (h00, h10, h01, h11) = (
-                self.heights[k],
-                self.heights[k + 1],
-                self.heights[k + self.nx],
-                self.heights[k + self.nx + 1],
-            );
+            let h = self.cell_heights(i, j);
+            let [h00, h10, h01, h11] = h;
             // First the whole cell: its highest point along `up` is a vertex (each triangle is
             // flat). Below the plane by more than rounding could explain, no part of it rises
             // above, and the test below would say so too: the margin grows with the size of the
@@ -1075,12 +1070,11 @@ impl Ground for Heightfield {
             // differences overflow (or infinite) leave no cell rejected here. A NaN vertex drops
             // out of the max, as its triangles do from the test below.
             let (ux, uz) = (up.x * self.cell, up.z * self.cell);
-            let (base, h) = (up.x * x0 + up.z * z0, [h00, h10, h01, h11]);
-            let top = (up.y * h[0])
-                .max(up.y * h[1] + ux)
-                .max(up.y * h[2] + uz)
-                .max(up.y * h[3] + (ux + uz))
-                + base;
+            let top = (up.y * h00)
+                .max(up.y * h10 + ux)
+                .max(up.y * h01 + uz)
+                .max(up.y * h11 + (ux + uz))
+                + (up.x * x0 + up.z * z0);
             let size = libm::fabs(up.x * x0)
                 + libm::fabs(up.z * z0)
                 + libm::fabs(ux)

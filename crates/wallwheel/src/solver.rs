@@ -264,11 +264,7 @@ impl Block {
     /// [`Block::solve`] for `n = N` rows, or for any `n` where `N` is [`BLOCK_ROWS`].
     #[inline(always)]
     fn solve_sized<const N: usize>(&mut self) -> [f64; BLOCK_ROWS] {
-        let n = if N < BLOCK_ROWS {
-            N
-        } else {
-            self.n.min(BLOCK_ROWS)
-        };
+        let n = sized::<N>(self.n);
         // M = A + Γ (+ the regularisation): A off the diagonal, `diag` on it; q = v + b − A λ.
         let mut diag = [0.0; BLOCK_ROWS];
         let mut q = [0.0; BLOCK_ROWS];
@@ -285,7 +281,7 @@ impl Block {
         let m = Coupling::<N> {
             a: &self.a,
             diag: &diag,
-            rows: n,
+            rows: self.n,
         };
         // A feasible start: last step's impulses in this step's bounds, the held rows at theirs.
         let mut y = [0.0; BLOCK_ROWS];
@@ -365,8 +361,19 @@ impl Block {
     }
 }
 
-/// `M = A + Γ` of a block without a copy: `A` off the diagonal, `diag` on it. Its size is `N`
-/// where `N` < [`BLOCK_ROWS`] (known when compiled), `rows` otherwise.
+/// The number of rows of a solve compiled for `N` of a block of `n`: `N` itself (known when
+/// compiled) below [`BLOCK_ROWS`], `n` (at most [`BLOCK_ROWS`]) in the general copy.
+#[inline(always)]
+fn sized<const N: usize>(n: usize) -> usize {
+    if N < BLOCK_ROWS {
+        N
+    } else {
+        n.min(BLOCK_ROWS)
+    }
+}
+
+/// `M = A + Γ` of a block without a copy: `A` off the diagonal, `diag` on it; its size is
+/// [`sized`]`::<N>(rows)`.
 struct Coupling<'a, const N: usize> {
     a: &'a [f64; BLOCK_ROWS * BLOCK_ROWS],
     diag: &'a [f64; BLOCK_ROWS],
@@ -379,11 +386,7 @@ impl<const N: usize> Coupling<'_, N> {
     /// The number of rows.
     #[inline(always)]
     fn n(&self) -> usize {
-        if N < BLOCK_ROWS {
-            N
-        } else {
-            self.rows
-        }
+        sized::<N>(self.rows)
     }
 
     /// Row r of `A` (its first n entries).

@@ -587,3 +587,48 @@ fn a_mesh_start_is_placed_on_the_surface_below_its_height() {
         assert!(y_car > lo && y_car < hi, "start y = {y}: car at {y_car}");
     }
 }
+
+/// docs/validation.md and its figures are what `wallwheel repro` writes today: the page and
+/// every figure's SVG have the bytes committed under docs/. (Each figure's PNG is drawn from the
+/// same series with the machine's TrueType font, so its bytes follow the font's version: not
+/// compared.) A change that moves a reproduced number reruns `cargo run --release -p
+/// wallwheel-cli -- repro --out docs` and commits the result.
+#[test]
+fn repro_writes_the_committed_docs() {
+    let out = std::env::temp_dir().join(format!("wallwheel-cli-repro-{}", std::process::id()));
+    let o = run(&[
+        "repro",
+        "--out",
+        out.to_str().unwrap(),
+        "--scenes",
+        root().join("scenes").to_str().unwrap(),
+    ]);
+    fn files(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
+        for e in std::fs::read_dir(dir).into_iter().flatten() {
+            let p = e.unwrap().path();
+            let r = rel.join(p.file_name().unwrap());
+            if p.is_dir() {
+                files(&p, &r, out);
+            } else if p.extension().is_some_and(|e| e == "md" || e == "svg") {
+                out.push(r);
+            }
+        }
+    }
+    let mut written = Vec::new();
+    files(&out, Path::new(""), &mut written);
+    let docs = root().join("docs");
+    let stale: Vec<String> = written
+        .iter()
+        .filter(|r| std::fs::read(out.join(r)).ok() != std::fs::read(docs.join(r)).ok())
+        .map(|r| r.display().to_string())
+        .collect();
+    let _ = std::fs::remove_dir_all(&out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // The page and an SVG for each of its figures.
+    assert!(written.len() >= 16, "repro wrote {written:?}");
+    assert!(
+        stale.is_empty(),
+        "docs/ differs from what `wallwheel repro` writes in {stale:?}: rerun `cargo run \
+         --release -p wallwheel-cli -- repro --out docs`"
+    );
+}

@@ -45,6 +45,7 @@
 //! its origin at the centre of mass; SI units. Rapier's gravity must point along −Y.
 
 pub mod compare;
+pub mod figures;
 
 use rapier3d_f64::parry::bounding_volume::Aabb;
 use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy};

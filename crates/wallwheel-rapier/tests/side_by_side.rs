@@ -7,7 +7,7 @@ use wallwheel_rapier::compare::{self, Which};
 
 /// Parked across a 15° slope with the brakes on for 30 s. wallwheel's rest hold stiffens the
 /// walls and the friction circle holds the car like static friction: it moves less than 1 mm
-/// (measured 0.15 mm). Rapier's controller creeps downhill: more than 0.5 m (measured 1.02 m).
+/// (measured 0.12 mm). Rapier's controller creeps downhill: more than 0.5 m (measured 1.02 m).
 #[test]
 fn parked_on_a_15_degree_slope_for_30_s() {
     let (ww, _) = compare::creep(Which::Wallwheel, 15.0, 30.0);
@@ -83,7 +83,7 @@ fn pushing_a_200_kg_crate() {
     }
 }
 
-/// A jump off a 15° ramp 1.2 m high at 20 m/s: both fly (wallwheel 1.15 s, 17.7 m; Rapier's
+/// A jump off a 15° ramp 1.2 m high at 20 m/s: both fly (wallwheel 1.15 s, 17.6 m; Rapier's
 /// controller 1.28 s, 21.5 m) and land upright on four wheels.
 #[test]
 fn jumping_a_ramp_and_landing() {
@@ -110,4 +110,31 @@ fn riding_a_moving_platform() {
     assert!(slid < 0.3 && on, "wallwheel slid {slid} m, on: {on}");
     let (slid, on) = compare::platform(Which::Rapier);
     assert!(slid > 5.0 && !on, "rapier slid {slid} m, on: {on}");
+}
+
+/// docs/rapier.md's figures are what the scenes draw today: each committed SVG in docs/figures/
+/// has the bytes [`wallwheel_rapier::figures::figures`] gives. A change that moves a scene reruns
+/// `cargo run --release -p wallwheel-rapier --example side_by_side` and commits the figures (and
+/// the table's numbers it prints).
+#[test]
+fn the_committed_figures_are_current() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/figures");
+    let figures = wallwheel_rapier::figures::figures();
+    assert_eq!(figures.len(), 4);
+    let stale: Vec<&str> = figures
+        .iter()
+        .filter(|(name, svg)| {
+            std::fs::read_to_string(dir.join(format!("{name}.svg")))
+                .ok()
+                .as_ref()
+                != Some(svg)
+        })
+        .map(|(name, _)| *name)
+        .collect();
+    assert!(
+        stale.is_empty(),
+        "docs/figures/{{{}}}.svg differ from what the scenes draw: rerun `cargo run --release -p \
+         wallwheel-rapier --example side_by_side`",
+        stale.join(",")
+    );
 }

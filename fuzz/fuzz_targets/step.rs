@@ -3,14 +3,15 @@
 //! heightfield or a triangle mesh; every control (clutch, shifts, assist switches); impulses and
 //! restored snapshots between steps. Invalid settings, impulses and states are named errors;
 //! valid ones never panic, never give a NaN, and their speed and spin stay bounded: no step
-//! gains more speed than gravity and the car's own forces can give, no wheel spins faster than
-//! its engine or the ground can turn it.
+//! gains more speed than gravity, the car's own forces and its spin (all of its rotational
+//! energy turned into speed) can give, and no step spins a wheel faster than it spun, its
+//! engine can, or the ground under the car's fastest point can.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use wallwheel::ground::Heightfield;
 use wallwheel::{
-    Contact, Controls, Differential, Drive, Mesh, Model, Placement, Plane, Surface,
-    Terrain, Transmission, Vec3, Vehicle, VehicleSettings, PRESETS, RPM, STANDARD_GRAVITY,
+    Contact, Controls, Differential, Drive, Mesh, Model, Placement, Plane, Surface, Terrain,
+    Transmission, Vec3, Vehicle, VehicleSettings, PRESETS, RPM, STANDARD_GRAVITY,
 };
 
 /// Read f64s and bytes from the input, 0 when it runs out.
@@ -26,7 +27,9 @@ impl Bytes<'_> {
         f64::from_le_bytes(a.try_into().unwrap())
     }
     fn byte(&mut self) -> u8 {
-        let Some((&a, b)) = self.0.split_first() else { return 0 };
+        let Some((&a, b)) = self.0.split_first() else {
+            return 0;
+        };
         self.0 = b;
         a
     }
@@ -101,7 +104,11 @@ const FIELDS: &[Field] = &[
     },
     |s, b| s.drivetrain.drive = [Drive::Front, Drive::Rear, Drive::All][b.byte() as usize % 3],
     |s, b| {
-        let kinds = [Differential::Open, Differential::Locked, Differential::LimitedSlip];
+        let kinds = [
+            Differential::Open,
+            Differential::Locked,
+            Differential::LimitedSlip,
+        ];
         s.drivetrain.front_diff = kinds[b.byte() as usize % 3];
         s.drivetrain.rear_diff = kinds[b.byte() as usize % 3];
         s.drivetrain.centre_diff = kinds[b.byte() as usize % 3];
@@ -157,7 +164,9 @@ fuzz_target!(|data: &[u8]| {
     for _ in 0..b.byte() % 8 {
         FIELDS[b.byte() as usize % FIELDS.len()](&mut s, &mut b);
     }
-    let Ok(mut v) = Vehicle::new(s.clone(), model) else { return };
+    let Ok(mut v) = Vehicle::new(s.clone(), model) else {
+        return;
+    };
     let ground = match b.byte() % 3 {
         0 => Terrain::Plane(Plane::new(b.unit() * 0.6, Surface::ASPHALT)),
         1 => Terrain::Heightfield(rolling(&mut b)),
@@ -177,14 +186,40 @@ fuzz_target!(|data: &[u8]| {
     let d = &s.drivetrain;
     let r = s.body.wheel_radius;
     let peak = d.torque_curve.iter().map(|p| p[1]).fold(0.0, f64::max);
-    let largest = d.gear_ratios.iter().copied().fold(d.reverse_ratio, f64::max) * d.final_drive;
-    let tallest = d.gear_ratios.iter().copied().fold(d.reverse_ratio, f64::min) * d.final_drive;
-    let forces = (peak.max(d.clutch_torque) * largest / r
-        + s.brakes.brake_force
-        + s.brakes.handbrake_force)
-        / s.body.mass;
+    let largest = d
+        .gear_ratios
+        .iter()
+        .copied()
+        .fold(d.reverse_ratio, f64::max)
+        * d.final_drive;
+    let tallest = d
+        .gear_ratios
+        .iter()
+        .copied()
+        .fold(d.reverse_ratio, f64::min)
+        * d.final_drive;
+    let forces =
+        (peak.max(d.clutch_torque) * largest / r + s.brakes.brake_force + s.brakes.handbrake_force)
+            / s.body.mass;
     let redline = d.redline_rpm * RPM;
+    // Farther (m) than any wheel's contact lies from the centre of mass.
+    let reach = s.body.cg_to_front
+        + s.body.cg_to_rear
+        + s.body.track_front
+        + s.body.track_rear
+        + s.body.chassis_size.iter().sum::<f64>()
+        + s.suspension.suspension_rest_length
+        + s.body.wheel_radius;
+    // The speed (m/s) a body's spin gives where a contact turns all of its rotational energy
+    // into translation: √(ωᵀ I ω / m). A car spun fast by an impulse and landing on a corner
+    // leaves it faster than its forces could make it, with less energy.
+    let spin_speed = |b: &wallwheel::RigidBody| {
+        let w = b.orientation.conjugate().rotate(b.angular_velocity_ws);
+        let i = b.inertia_vs;
+        f64::sqrt((w.x * w.x * i.x + w.y * w.y * i.y + w.z * w.z * i.z) / b.mass)
+    };
     let mut last = v.body().velocity_ws.length();
+    let mut spin = spin_speed(v.body());
     for _ in 0..64 {
         let flags = b.byte();
         let c = Controls {
@@ -200,6 +235,15 @@ fuzz_target!(|data: &[u8]| {
             tcs_off: flags & 128 != 0,
             esc_off: flags & 48 == 48,
         };
+        // What the wheels spin at, and the fastest any point of the car moves, before the step:
+        // a wheel in the air keeps its spin.
+        let had = v
+            .state()
+            .wheels
+            .iter()
+            .map(|w| w.angular_velocity.abs())
+            .fold(0.0, f64::max);
+        let point_before = last + v.body().angular_velocity_ws.length() * reach;
         if v.step(&ground, &c, dt).is_err() {
             continue;
         }
@@ -213,17 +257,21 @@ fuzz_target!(|data: &[u8]| {
         );
         let speed = body.velocity_ws.length();
         let accel = STANDARD_GRAVITY + forces + s.body.downforce * last * last / s.body.mass;
+        let most_speed = f64::sqrt(last * last + spin * spin);
         assert!(
-            speed <= last + 2.0 * accel * dt + 6.0,
-            "{last} -> {speed} m/s in one step of {dt} s (the forces give at most {accel} m/s²)"
+            speed <= most_speed + 2.0 * accel * dt + 6.0,
+            "{last} -> {speed} m/s in one step of {dt} s (the forces give at most {accel} m/s², \
+             the spin {spin} m/s)"
         );
         last = speed;
+        spin = spin_speed(body);
         let st = v.state();
         assert!(st.drivetrain.engine_speed.is_finite());
         for w in &st.wheels {
             assert!(w.angular_velocity.is_finite() && w.suspension_length.is_finite());
             if model.has_wheel_spin() {
-                let most = 2.0 * (redline / tallest + speed / r) + 50.0;
+                let point = point_before.max(speed + body.angular_velocity_ws.length() * reach);
+                let most = (2.0 * (redline / tallest + point / r) + 50.0).max(had);
                 assert!(
                     w.angular_velocity.abs() <= most,
                     "a wheel at {} rad/s (bound {most})",
@@ -250,5 +298,6 @@ fuzz_target!(|data: &[u8]| {
         let body = v.body();
         assert!(body.velocity_ws.is_finite() && body.angular_velocity_ws.is_finite());
         last = body.velocity_ws.length();
+        spin = spin_speed(body);
     }
 });

@@ -588,47 +588,85 @@ fn a_mesh_start_is_placed_on_the_surface_below_its_height() {
     }
 }
 
-/// docs/validation.md and its figures are what `wallwheel repro` writes today: the page and
-/// every figure's SVG have the bytes committed under docs/. (Each figure's PNG is drawn from the
-/// same series with the machine's TrueType font, so its bytes follow the font's version: not
-/// compared.) A change that moves a reproduced number reruns `cargo run --release -p
-/// wallwheel-cli -- repro --out docs` and commits the result.
+/// docs/validation.md and its figures are what `wallwheel repro` writes today: the page, and
+/// every figure's SVG, have the bytes committed under docs/, and every committed SVG of the
+/// page's is written. A change that moves a reproduced number reruns `cargo run --release -p
+/// wallwheel-cli -- repro --out docs` from the repository root and commits the result. The
+/// figures' layout is measured with their font: the committed ones were drawn with Debian's DejaVu
+/// Sans (`scripts/deps.sh` installs it), so the SVGs are compared where that font is there (and
+/// used whatever `WALLWHEEL_FONT` says), the page always. A PNG's pixels follow the font's
+/// rasterizer too, and are not compared.
 #[test]
 fn repro_writes_the_committed_docs() {
     let out = std::env::temp_dir().join(format!("wallwheel-cli-repro-{}", std::process::id()));
-    let o = run(&[
-        "repro",
-        "--out",
-        out.to_str().unwrap(),
-        "--scenes",
-        root().join("scenes").to_str().unwrap(),
-    ]);
-    fn files(dir: &Path, rel: &Path, out: &mut Vec<PathBuf>) {
+    let _ = std::fs::remove_dir_all(&out);
+    let dejavu = Path::new("/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf");
+    let mut repro = bin();
+    if dejavu.exists() {
+        repro.env("WALLWHEEL_FONT", dejavu);
+    }
+    let o = repro
+        .args(["repro", "--out", out.to_str().unwrap(), "--scenes"])
+        .arg(root().join("scenes"))
+        .output()
+        .unwrap();
+    let compared = |p: &Path| match p.extension().and_then(|e| e.to_str()) {
+        Some("md") => true,
+        Some("svg") => dejavu.exists(),
+        _ => false,
+    };
+    fn files(dir: &Path, rel: &Path, keep: &dyn Fn(&Path) -> bool, out: &mut Vec<PathBuf>) {
         for e in std::fs::read_dir(dir).into_iter().flatten() {
             let p = e.unwrap().path();
             let r = rel.join(p.file_name().unwrap());
             if p.is_dir() {
-                files(&p, &r, out);
-            } else if p.extension().is_some_and(|e| e == "md" || e == "svg") {
+                files(&p, &r, keep, out);
+            } else if keep(&p) {
                 out.push(r);
             }
         }
     }
     let mut written = Vec::new();
-    files(&out, Path::new(""), &mut written);
+    files(&out, Path::new(""), &compared, &mut written);
     let docs = root().join("docs");
-    let stale: Vec<String> = written
+    let mut stale: Vec<String> = written
         .iter()
         .filter(|r| std::fs::read(out.join(r)).ok() != std::fs::read(docs.join(r)).ok())
         .map(|r| r.display().to_string())
         .collect();
+    // Committed figures of the page's (docs/rapier.md's are `rapier-*`) that repro no longer
+    // writes.
+    let mut committed = Vec::new();
+    let page_svg = |p: &Path| {
+        compared(p)
+            && p.extension().is_some_and(|e| e == "svg")
+            && !p
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("rapier-")
+    };
+    files(
+        &docs.join("figures"),
+        Path::new("figures"),
+        &page_svg,
+        &mut committed,
+    );
+    stale.extend(
+        committed
+            .iter()
+            .filter(|r| !written.contains(r))
+            .map(|r| format!("{} (not written)", r.display())),
+    );
     let _ = std::fs::remove_dir_all(&out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    // The page and an SVG for each of its figures.
-    assert!(written.len() >= 16, "repro wrote {written:?}");
+    assert!(
+        written.iter().any(|r| r == Path::new("validation.md")),
+        "{written:?}"
+    );
     assert!(
         stale.is_empty(),
         "docs/ differs from what `wallwheel repro` writes in {stale:?}: rerun `cargo run \
-         --release -p wallwheel-cli -- repro --out docs`"
+         --release -p wallwheel-cli -- repro --out docs` from the repository root"
     );
 }

@@ -766,6 +766,14 @@ fn place_error(e: wallwheel::PlaceError, field: &str) -> JsValue {
         wallwheel::PlaceError::NotFinite(f, v) => {
             out_of_range(&format!("{field}.{f}"), v, "finite")
         }
+        wallwheel::PlaceError::OutOfRange(f, v, limit) => {
+            let unit = if f == "speed" { "m/s" } else { "m" };
+            out_of_range(
+                &format!("{field}.{f}"),
+                v,
+                &format!("within ±{limit:e} ({unit})"),
+            )
+        }
         other => named(field, other),
     }
 }

@@ -7,9 +7,10 @@
 use wallwheel_rapier::compare::{self, Which};
 
 fn main() {
+    // docs/figures of the repository, wherever it is run from.
     let out = std::env::args()
         .nth(1)
-        .unwrap_or_else(|| "docs/figures".into());
+        .unwrap_or_else(|| concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/figures").into());
     std::fs::create_dir_all(&out).expect("output folder");
     for (name, svg) in wallwheel_rapier::figures::figures() {
         let path = format!("{out}/{name}.svg");
@@ -18,7 +19,7 @@ fn main() {
     }
     for w in Which::BOTH {
         let (d, _) = compare::creep(w, 15.0, 30.0);
-        println!("creep on 15° for 30 s, {}: {:.2} mm", w.name(), d * 1000.0);
+        println!("creep on 15° for 30 s, {}: {:.3} mm", w.name(), d * 1000.0);
         let (r, _) = compare::braking(w, 10.0, 15.0);
         println!("braking from 15 m/s down 10°, {}: {:?} (m, s)", w.name(), r);
         let (a, lo, hi, _) = compare::seesaw_trace(w);
@@ -31,7 +32,7 @@ fn main() {
         );
         let (r, _) = compare::jump(w);
         println!(
-            "jump, {}: takeoff z {:.2} m, landing z {:.2} m ({:.2} m on), {:.2} s in the air, pitch after landing ≤ {:.3} rad, upright {}",
+            "jump, {}: takeoff z {:.2} m, landing z {:.2} m ({:.2} m flown), {:.2} s in the air, pitch after landing ≤ {:.3} rad, upright {}",
             w.name(),
             r.0,
             r.1,

@@ -6,7 +6,10 @@
 use crate::compare::{self, Sample, Which};
 use std::fmt::Write as _;
 
-/// Every figure: its file name without the extension (`rapier-creep`, …) and its SVG.
+/// Every figure, in docs/rapier.md's order: its file name without the extension
+/// (`rapier-creep`, `rapier-braking`, `rapier-seesaw`, `rapier-jump`) and its SVG. It runs
+/// those four scenes for both controllers (a few seconds in a release build); the same bytes on
+/// every platform (the scenes are deterministic, and the numbers are formatted by Rust).
 pub fn figures() -> Vec<(&'static str, String)> {
     // Distance (m) in the ground plane (x, z) from the trace's first sample.
     let from_start = |trace: &[Sample], s: &Sample| {

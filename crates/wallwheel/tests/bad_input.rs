@@ -4,7 +4,8 @@
 
 use wallwheel::{
     Cast, Controls, Ground, GroundError, Hit, Model, PlaceError, Placement, Plane, Quat, RigidBody,
-    StepError, Surface, Vec3, Vehicle, VehicleSettings, World, HASH_SEED,
+    StepError, Surface, Vec3, Vehicle, VehicleSettings, World, HASH_SEED, MAX_STATE_POSITION,
+    MAX_STATE_SPEED,
 };
 
 const DT: f64 = 1.0 / 60.0;
@@ -250,4 +251,39 @@ fn bad_engine_bodies_are_named_errors() {
     assert_eq!(hash(&v), before);
     v.set_body(unit).unwrap();
     v.set_body(good).unwrap();
+}
+
+/// Found by the `step` fuzz target: `place` took a speed of −3.4e305 m/s (only finiteness was
+/// checked), a state that `restore` refuses. A placement beyond what a state may hold is a named
+/// error (field, value, limit) and leaves the car as it was; just inside the limits it places a
+/// car whose snapshot restores.
+#[test]
+fn placements_beyond_a_states_limits_are_named_errors() {
+    let mut v = parked();
+    let before = hash(&v);
+    let r = v.settings().body.wheel_radius;
+    let fastest = MAX_STATE_SPEED * r.min(1.0);
+    let far = MAX_STATE_POSITION;
+    for (p, field) in [
+        (Placement::at(0.0, 0.0).moving(-3.4e305), "speed"),
+        (Placement::at(0.0, 0.0).moving(1.001 * fastest), "speed"),
+        (Placement::at(2.0 * far, 0.0), "x"),
+        (Placement::at(0.0, -2.0 * far), "z"),
+        (Placement::at(0.0, 0.0).below(1.5 * far), "y"),
+    ] {
+        let e = v.place(&Plane::flat(), p).unwrap_err();
+        match e {
+            PlaceError::OutOfRange(f, _, _) => assert_eq!(f, field, "{p:?}"),
+            ref other => panic!("{p:?}: {other:?}"),
+        }
+        assert!(e.to_string().contains(field), "{e}");
+        assert_eq!(hash(&v), before, "{p:?}: the car changed");
+    }
+    v.place(
+        &Plane::flat(),
+        Placement::at(0.0, 0.0).moving(0.999 * fastest),
+    )
+    .unwrap();
+    let snap = v.snapshot();
+    v.restore(&snap).unwrap();
 }

@@ -192,6 +192,73 @@ fn upside_down_slide_stops_on_the_roof() {
     );
 }
 
+/// Found by the `step` fuzz target: an impulse of 2.26 MN·s far off the centre of mass leaves a
+/// parked car climbing at about 2,000 m/s and spinning at about 20,000 rad/s, and in the next
+/// steps its chassis corners strike the ground and turn spin into speed: it leaves faster than
+/// it came, far faster than its forces could make it. The contacts must not add energy: in no
+/// step does the body's kinetic energy rise by more than gravity's work over the step (10 kJ
+/// aside for the springs), and after the strikes it is below what the impulse gave.
+#[test]
+fn fuzz_a_spun_car_striking_the_ground_gains_speed_but_no_energy() {
+    let ground = Plane::flat();
+    let mut v = car(Model::Default, &ground, 0.0, 0.0);
+    let c = v.body().position_ws;
+    v.apply_impulse(
+        Vec3::new(0.0, 2.26e6, 3812.5),
+        c + Vec3::new(3.68, 3.81, 3.88),
+    )
+    .unwrap();
+    let b = v.body();
+    let (e0, v0, m) = (b.kinetic_energy(), b.velocity_ws.length(), b.mass);
+    let spin = b.angular_velocity_ws.length();
+    assert!(spin > 1e4, "spun at {spin} rad/s");
+    let (mut e, mut fastest) = (e0, v0);
+    for _ in 0..30 {
+        let y = v.body().position_ws.y;
+        v.step(&ground, &Controls::default(), 1.0 / 60.0).unwrap();
+        assert!(finite(&v));
+        let b = v.body();
+        let gravity = m * 9.81 * (y - b.position_ws.y).max(0.0);
+        let now = b.kinetic_energy();
+        assert!(now <= e + gravity + 1e4, "{e} J -> {now} J");
+        e = now;
+        fastest = fastest.max(b.velocity_ws.length());
+    }
+    assert!(fastest > 1.5 * v0, "{v0} m/s -> at most {fastest} m/s");
+    assert!(e < e0, "{e0} J -> {e} J");
+}
+
+/// Found by the `step` fuzz target: a longitudinal stiffness of 1.4e-307 (then in range) with a
+/// step of 5e-322 s made each tyre row's softness `|v_x| / (c_κ N)` 0/0, since `c_κ N`
+/// underflowed to 0, and the state NaN in one step. The stiffness now starts at 0.1 (road tyres
+/// have 10 to 30), and a load too small for `c_κ N` to be a number has no softness. Down to the
+/// smallest step there is, on the softest tyre allowed, at rest and rolling, the state stays
+/// finite.
+#[test]
+fn fuzz_a_subnormal_step_on_the_softest_tyre_stays_finite() {
+    let mut s = VehicleSettings::bmw320i();
+    s.tyre.longitudinal_stiffness = 1.4e-307;
+    let e = Vehicle::new(s.clone(), Model::Default).unwrap_err();
+    assert_eq!(e.field, "longitudinal_stiffness");
+    s.tyre.longitudinal_stiffness = 0.1;
+    let ground = Plane::flat();
+    for dt in [1e-30, 1e-300, 5e-322, f64::from_bits(1)] {
+        for speed in [0.0, 20.0] {
+            let mut v = Vehicle::new(s.clone(), Model::Default).unwrap();
+            v.place(&ground, Placement::at(0.0, 0.0).moving(speed))
+                .unwrap();
+            for _ in 0..4 {
+                let c = Controls {
+                    throttle: 1.0,
+                    ..Default::default()
+                };
+                v.step(&ground, &c, dt).unwrap();
+                assert!(finite(&v), "dt {dt:e}, {speed} m/s: {:?}", v.body());
+            }
+        }
+    }
+}
+
 /// Parked on 15° facing uphill, downhill and across, for every step size from 30 to 1000 Hz:
 /// under 1 mm/s of creep in default mode.
 #[test]

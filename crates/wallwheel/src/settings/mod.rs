@@ -375,7 +375,8 @@ pub struct TyreSettings {
     /// of load (1/rad), (0, 100]. The compliant wall's softness.
     pub cornering_stiffness: f64,
     /// Longitudinal stiffness per unit load, c_κ: force per unit slip ratio per newton of load,
-    /// (0, 100]. The longitudinal wall's softness (default and pacejka models).
+    /// [0.1, 100]. The longitudinal wall's softness (default and pacejka models). (Road tyres
+    /// have 10 to 30; the floor keeps the softness 1/(c Δt) of a tyre row finite.)
     pub longitudinal_stiffness: f64,
     /// Magic Formula lateral shape factor C, (0, 3].
     pub pacejka_c: f64,
@@ -955,7 +956,7 @@ impl TyreSettings {
         range!(self, sliding_friction, open 0.0, 1.0, "");
         range!(self, rolling_resistance, closed 0.0, 1.0, "");
         range!(self, cornering_stiffness, open 0.0, 100.0, "(1/rad)");
-        range!(self, longitudinal_stiffness, open 0.0, 100.0, "");
+        range!(self, longitudinal_stiffness, closed 0.1, 100.0, "");
         range!(self, pacejka_c, open 0.0, 3.0, "");
         range!(self, pacejka_mu, open 0.0, 5.0, "");
         range!(self, pacejka_e, closed - 10.0, 1.0, "");

@@ -89,6 +89,9 @@ pub enum PlaceError {
     NoGround { x: f64, z: f64 },
     /// A placement number that is NaN or infinite.
     NotFinite(&'static str, f64),
+    /// A placement number beyond what a car's state may hold ([`Placement`]'s ranges): field,
+    /// value, and the largest magnitude it may have (m/s for `speed`, m for the others).
+    OutOfRange(&'static str, f64, f64),
     /// The ground's gravity, or one of its answers, that the car cannot use; the car is left
     /// as it was.
     Ground(GroundError),
@@ -99,6 +102,13 @@ impl core::fmt::Display for PlaceError {
         match self {
             PlaceError::NoGround { x, z } => write!(f, "no ground under x = {x}, z = {z}"),
             PlaceError::NotFinite(field, v) => write!(f, "`{field}` = {v}: must be finite"),
+            PlaceError::OutOfRange(field, v, limit) => {
+                let unit = if *field == "speed" { "m/s" } else { "m" };
+                write!(
+                    f,
+                    "`{field}` = {v} {unit}: must be within ±{limit:e} {unit}"
+                )
+            }
             PlaceError::Ground(e) => write!(f, "{e}"),
         }
     }
@@ -118,17 +128,19 @@ pub const PLACE_ABOVE: f64 = 2.0;
 /// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Placement {
-    /// World X (m) of the centre of mass.
+    /// World X (m) of the centre of mass, |x| ≤ [`MAX_STATE_POSITION`].
     pub x: f64,
-    /// World Z (m) of the centre of mass.
+    /// World Z (m) of the centre of mass, |z| ≤ [`MAX_STATE_POSITION`].
     pub z: f64,
     /// Heading (rad about +Y): 0 faces +Z, π/2 faces +X.
     pub heading: f64,
-    /// Speed (m/s) forward along the ground, + forward.
+    /// Speed (m/s) forward along the ground, + forward: at most [`MAX_STATE_SPEED`] m/s, and
+    /// no more than turns the wheels (rolling, `speed / wheel_radius`) at [`MAX_STATE_SPEED`]
+    /// rad/s.
     pub speed: f64,
-    /// World Y (m) to look down from: the car goes on the highest surface at or below
-    /// `y + PLACE_ABOVE` under (x, z) (on a bridge or under it). `None`: the highest surface
-    /// of all ([`Ground::sample`]).
+    /// World Y (m) to look down from, |y| ≤ [`MAX_STATE_POSITION`]: the car goes on the highest
+    /// surface at or below `y + PLACE_ABOVE` under (x, z) (on a bridge or under it). `None`:
+    /// the highest surface of all ([`Ground::sample`]).
     pub y: Option<f64>,
 }
 
@@ -386,6 +398,21 @@ impl Vehicle {
             if !v.is_finite() {
                 return Err(PlaceError::NotFinite(name, v));
             }
+        }
+        // The state the car is put in must be one that it may hold (as `restore` checks): its
+        // position, its speed, and its wheels' spin rolling at that speed.
+        for (name, v) in [("x", x), ("z", z), ("y", y.unwrap_or(0.0))] {
+            if libm::fabs(v) > MAX_STATE_POSITION {
+                return Err(PlaceError::OutOfRange(name, v, MAX_STATE_POSITION));
+            }
+        }
+        let r = self.settings.body.wheel_radius;
+        if libm::fabs(speed) > MAX_STATE_SPEED || libm::fabs(speed / r) > MAX_STATE_SPEED {
+            return Err(PlaceError::OutOfRange(
+                "speed",
+                speed,
+                MAX_STATE_SPEED * r.min(1.0),
+            ));
         }
         // The ground under a point: the highest surface (no `y`), or the highest at or below
         // the search height (on a bridge, or under it).

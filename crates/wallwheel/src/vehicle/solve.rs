@@ -464,7 +464,7 @@ fn lateral_pair(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> Opt
 fn tyre_row(s: &VehicleSettings, w: &WheelRows) -> (f64, f64) {
     let n = w.load_impulse();
     let gamma = if n > 0.0 {
-        libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n)
+        libm::fabs(w.v_long) / (s.tyre.longitudinal_stiffness * n + SOFT_TYRE_FLOOR)
     } else {
         0.0
     };
@@ -477,6 +477,13 @@ fn tyre_row(s: &VehicleSettings, w: &WheelRows) -> (f64, f64) {
 fn single_row(v: f64, a: f64, gamma: f64, acc: f64, bound: f64) -> f64 {
     clamp((a * acc - v) / regularised(a, gamma), -bound, bound)
 }
+
+/// Added to a tyre row's `c_κ N` (N·s) where the softness divides by it: far below the rounding
+/// of any load that holds an impulse (the sum is `c_κ N` itself, bit for bit, above about
+/// 1e-274), it keeps `|v_x| / (c_κ N)` a number where the product underflows to 0 (0/0, found
+/// by the `step` fuzz target) and for any speed a state may hold; `γ λ` stays at most
+/// `μ |v_x| / c_κ`.
+const SOFT_TYRE_FLOOR: f64 = 1e-290;
 
 /// Below this `1 − c₁c₂` an axle's lateral rows are solved one after the other.
 const PAIR_MIN_DET: f64 = 1e-6;

@@ -209,6 +209,7 @@ fuzz_target!(|data: &[u8]| {
         + s.body.track_rear
         + s.body.chassis_size.iter().sum::<f64>()
         + s.suspension.suspension_rest_length
+        + s.suspension.mount_height.abs()
         + s.body.wheel_radius;
     // The speed (m/s) a body's spin gives where a contact turns all of its rotational energy
     // into translation: √(ωᵀ I ω / m). A car spun fast by an impulse and landing on a corner

@@ -255,8 +255,8 @@ fn bad_engine_bodies_are_named_errors() {
 
 /// Found by the `step` fuzz target: `place` took a speed of −3.4e305 m/s (only finiteness was
 /// checked), a state that `restore` refuses. A placement beyond what a state may hold is a named
-/// error (field, value, limit) and leaves the car as it was; just inside the limits it places a
-/// car whose snapshot restores.
+/// error (field, value, limit), and so is a placed state beyond a state's limits; either leaves
+/// the car as it was. Just inside the limits it places a car whose snapshot restores.
 #[test]
 fn placements_beyond_a_states_limits_are_named_errors() {
     let mut v = parked();
@@ -279,6 +279,16 @@ fn placements_beyond_a_states_limits_are_named_errors() {
         assert!(e.to_string().contains(field), "{e}");
         assert_eq!(hash(&v), before, "{p:?}: the car changed");
     }
+    // Each number in range, but the position's length beyond 1e15 m: the placed state is
+    // refused as `restore` would refuse it.
+    let e = v
+        .place(&Plane::flat(), Placement::at(0.8 * far, 0.8 * far))
+        .unwrap_err();
+    match e {
+        PlaceError::State(ref s) => assert_eq!(s.field, "body.position_ws", "{e}"),
+        ref other => panic!("{other:?}"),
+    }
+    assert_eq!(hash(&v), before);
     v.place(
         &Plane::flat(),
         Placement::at(0.0, 0.0).moving(0.999 * fastest),

@@ -231,9 +231,9 @@ fn fuzz_a_spun_car_striking_the_ground_gains_speed_but_no_energy() {
 /// Found by the `step` fuzz target: a longitudinal stiffness of 1.4e-307 (then in range) with a
 /// step of 5e-322 s made each tyre row's softness `|v_x| / (c_κ N)` 0/0, since `c_κ N`
 /// underflowed to 0, and the state NaN in one step. The stiffness now starts at 0.1 (road tyres
-/// have 10 to 30), and a load too small for `c_κ N` to be a number has no softness. Down to the
-/// smallest step there is, on the softest tyre allowed, at rest and rolling, the state stays
-/// finite.
+/// have 10 to 30), and the softness divides by `c_κ N` plus 1e-290, a number for any load
+/// (`solve::tests::a_tyre_row_whose_c_k_n_underflows_has_a_softness`). Down to the smallest step
+/// there is, on the softest tyre allowed, at rest and rolling, the state stays finite.
 #[test]
 fn fuzz_a_subnormal_step_on_the_softest_tyre_stays_finite() {
     let mut s = VehicleSettings::bmw320i();

@@ -92,6 +92,10 @@ pub enum PlaceError {
     /// A placement number beyond what a car's state may hold ([`Placement`]'s ranges): field,
     /// value, and the largest magnitude it may have (m/s for `speed`, m for the others).
     OutOfRange(&'static str, f64, f64),
+    /// The placed car's state is beyond what a state may hold (as [`Vehicle::restore`] checks)
+    /// although each placement number is in range: a position whose length passes 1e15 m, or
+    /// a ground that puts the car that high.
+    State(StateError),
     /// The ground's gravity, or one of its answers, that the car cannot use; the car is left
     /// as it was.
     Ground(GroundError),
@@ -102,13 +106,15 @@ impl core::fmt::Display for PlaceError {
         match self {
             PlaceError::NoGround { x, z } => write!(f, "no ground under x = {x}, z = {z}"),
             PlaceError::NotFinite(field, v) => write!(f, "`{field}` = {v}: must be finite"),
+            PlaceError::OutOfRange(field, v, limit) if *field == "speed" => write!(
+                f,
+                "`speed` = {v} m/s: must be within ±{limit:e} m/s (at most {MAX_STATE_SPEED:e} \
+                 m/s, with the wheels rolling at speed / radius at most {MAX_STATE_SPEED:e} rad/s)"
+            ),
             PlaceError::OutOfRange(field, v, limit) => {
-                let unit = if *field == "speed" { "m/s" } else { "m" };
-                write!(
-                    f,
-                    "`{field}` = {v} {unit}: must be within ±{limit:e} {unit}"
-                )
+                write!(f, "`{field}` = {v} m: must be within ±{limit:e} m")
             }
+            PlaceError::State(e) => write!(f, "the placed car: {e}"),
             PlaceError::Ground(e) => write!(f, "{e}"),
         }
     }
@@ -360,7 +366,10 @@ impl Vehicle {
     /// Put the car at rest on the ground under `(p.x, p.z)` (the highest surface there, or
     /// with `p.y` the highest at or below `p.y +` [`PLACE_ABOVE`]) facing `p.heading`, aligned
     /// with the ground under its wheels, its suspension at static equilibrium, moving forward
-    /// at `p.speed` along the ground.
+    /// at `p.speed` along the ground. A placement number that is not finite or beyond
+    /// [`Placement`]'s ranges, a placed state beyond a state's limits, no ground under the
+    /// point or a ground whose answers the car cannot use is a named error, and the car is
+    /// left as it was.
     pub fn place<G: Ground + ?Sized>(
         &mut self,
         ground: &G,
@@ -374,6 +383,12 @@ impl Vehicle {
             self.put_back(saved);
             return Err(PlaceError::Ground(e));
         }
+        // The placed state must be one the car may hold, as `restore` checks: numbers that
+        // each pass the placement's checks may still end beyond a state's limits (a position's
+        // length, the ground's height under it).
+        let placed = placed.and_then(|()| {
+            checked::check_state(&self.settings, &self.state).map_err(PlaceError::State)
+        });
         if placed.is_err() {
             self.put_back(saved);
         }

@@ -621,6 +621,50 @@ pub(crate) fn paper(
 mod tests {
     use super::*;
 
+    /// A wheel whose load impulse is four of the smallest `f64`s, on the softest tyre allowed
+    /// (c_κ = 0.1): `c_κ N` underflows to 0, and the softness `|v_x| / (c_κ N)` was 0/0 at rest
+    /// and infinite rolling (found by the `step` fuzz target). With 1e-290 added to the product
+    /// it is a number, and so is γ times the row's bound.
+    #[test]
+    fn a_tyre_row_whose_c_k_n_underflows_has_a_softness() {
+        let mut s = VehicleSettings::bmw320i();
+        s.tyre.longitudinal_stiffness = 0.1;
+        let n = 4.0 * f64::from_bits(1);
+        assert_eq!(s.tyre.longitudinal_stiffness * n, 0.0);
+        for v_long in [0.0, 20.0, -1e8] {
+            let w = WheelRows {
+                normal: crate::solver::Row::default(),
+                long: crate::solver::Row::default(),
+                lat: crate::solver::Row::default(),
+                spring: crate::solver::Spring {
+                    h: 0.0,
+                    position_impulse: 0.0,
+                    max_impulse: 0.0,
+                },
+                separation: 0.0,
+                friction: 1.0,
+                v_long,
+                drive: 0.0,
+                brake: 0.0,
+                anti_roll: 0.0,
+                long_share: 1.0,
+                acc: Impulse {
+                    normal: n,
+                    ..Default::default()
+                },
+            };
+            let (gamma, bound) = tyre_row(&s, &w);
+            assert!(
+                gamma.is_finite() && gamma >= 0.0,
+                "{v_long} m/s: γ = {gamma}"
+            );
+            assert!(
+                (gamma * bound).is_finite(),
+                "{v_long} m/s: γ {gamma}, bound {bound}"
+            );
+        }
+    }
+
     /// The same two-row box LCP solved by projected Gauss–Seidel, one row after the other, for
     /// as many sweeps as it takes: it converges by `c₁c₂` a sweep to the unique solution.
     fn gauss_seidel(g: [f64; 2], c: [f64; 2], acc: [f64; 2], bound: [f64; 2]) -> [f64; 2] {

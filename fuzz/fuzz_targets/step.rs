@@ -214,11 +214,7 @@ fuzz_target!(|data: &[u8]| {
     // The speed (m/s) a body's spin gives where a contact turns all of its rotational energy
     // into translation: √(ωᵀ I ω / m). A car spun fast by an impulse and landing on a corner
     // leaves it faster than its forces could make it, with less energy.
-    let spin_speed = |b: &wallwheel::RigidBody| {
-        let w = b.orientation.conjugate().rotate(b.angular_velocity_ws);
-        let i = b.inertia_vs;
-        f64::sqrt((w.x * w.x * i.x + w.y * w.y * i.y + w.z * w.z * i.z) / b.mass)
-    };
+    let spin_speed = |b: &wallwheel::RigidBody| f64::sqrt(2.0 * b.rotational_energy() / b.mass);
     let mut last = v.body().velocity_ws.length();
     let mut spin = spin_speed(v.body());
     for _ in 0..64 {

@@ -90,6 +90,11 @@ impl RigidBody {
 
     /// Kinetic energy `½ m v² + ½ ωᵀ I_w ω` (J).
     pub fn kinetic_energy(&self) -> f64 {
+        0.5 * self.mass * self.velocity_ws.length_squared() + self.rotational_energy()
+    }
+
+    /// Kinetic energy of the rotation alone, `½ ωᵀ I_w ω` (J).
+    pub fn rotational_energy(&self) -> f64 {
         let w_vs = self
             .orientation
             .conjugate()
@@ -97,7 +102,7 @@ impl RigidBody {
         let rot = w_vs.x * w_vs.x * self.inertia_vs.x
             + w_vs.y * w_vs.y * self.inertia_vs.y
             + w_vs.z * w_vs.z * self.inertia_vs.z;
-        0.5 * self.mass * self.velocity_ws.length_squared() + 0.5 * rot
+        0.5 * rot
     }
 
     /// Semi-implicit Euler: move with the (already updated) velocities over `dt` s.
